@@ -1,0 +1,1 @@
+"""Benchmarks: speed, memory and scaling, printed as ratios measured in one run."""

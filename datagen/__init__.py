@@ -1,0 +1,1 @@
+"""Dataset factory: VPT-style HDF5 datasets from simulated grasp trials."""
