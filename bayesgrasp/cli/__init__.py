@@ -15,6 +15,7 @@ from sim.errors import BayesgraspError, InputError
 
 COMMAND_MODULES = (
     "bayesgrasp.cli.trial",
+    "bayesgrasp.cli.metric",
 )
 
 EXIT_USAGE = 2

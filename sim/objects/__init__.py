@@ -1,6 +1,17 @@
-"""Graspable objects: plain models (``ObjectModel``) and the registry of named ones."""
+"""Graspable objects: plain models (``ObjectModel``), the registry of named ones and user meshes."""
 
 from sim.objects.model import CollisionShape, ObjectModel, VisualPart, mass_properties
-from sim.objects.registry import get_object, object_names
+from sim.objects.registry import OBJECT_SETS, get_object, object_names, object_set_of
+from sim.objects.user_mesh import load_user_mesh
 
-__all__ = ["CollisionShape", "ObjectModel", "VisualPart", "get_object", "mass_properties", "object_names"]
+__all__ = [
+    "OBJECT_SETS",
+    "CollisionShape",
+    "ObjectModel",
+    "VisualPart",
+    "get_object",
+    "load_user_mesh",
+    "mass_properties",
+    "object_names",
+    "object_set_of",
+]

@@ -62,7 +62,8 @@ class ObjectModel:
       collision: collision geoms (exact primitives or convex hulls).
       visual: rendered parts; empty means "render the collision geoms".
       axial_size_m: length along the object's axial direction [m].
-      friction: (sliding, torsional [m], rolling [m]) of the object's surface.
+      friction: (sliding, torsional [m], rolling [m]) of the object's surface; sliding is
+        against the rubber pads (plastic about 0.5, cardboard 0.6, steel or aluminium 0.35).
       description: one line saying what the model is and where its mass sits.
     """
 
@@ -74,7 +75,7 @@ class ObjectModel:
     collision: tuple[CollisionShape, ...]
     axial_size_m: float
     visual: tuple[VisualPart, ...] = ()
-    friction: tuple[float, float, float] = (0.8, 0.005, 0.0001)
+    friction: tuple[float, float, float] = (0.5, 0.005, 0.0001)
     description: str = ""
     extents_m: np.ndarray = field(default_factory=lambda: np.zeros(3))
 

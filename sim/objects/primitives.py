@@ -19,6 +19,7 @@ def make_box(mass_kg: float = 0.200, size_m: tuple[float, float, float] = (0.060
     com, inertia = mass_properties([(mesh, 1.0)], mass_kg)
     return ObjectModel(
         name="box",
+        friction=(0.6, 0.005, 0.0001),  # cardboard on rubber
         object_set="primitive",
         mass_kg=mass_kg,
         com_m=com,
@@ -37,6 +38,7 @@ def make_cylinder(mass_kg: float = 0.150, radius_m: float = 0.030, height_m: flo
     com, inertia = mass_properties([(mesh, 1.0)], mass_kg)
     return ObjectModel(
         name="cylinder",
+        friction=(0.5, 0.005, 0.0001),  # plastic on rubber
         object_set="primitive",
         mass_kg=mass_kg,
         com_m=com,
@@ -70,6 +72,7 @@ def make_heavy_bar(
     half_s = section_m / 2
     return ObjectModel(
         name="heavy_bar",
+        friction=(0.35, 0.005, 0.0001),  # steel on rubber
         object_set="primitive",
         mass_kg=mass_kg,
         com_m=com,

@@ -1,0 +1,187 @@
+"""The binary classifiers f (GRE), g (SCG) and the vision-only baseline, as torchvision backbones.
+
+Two architecture families (``ARCHS``):
+
+- ``"paper"``: VGG-16 for the GRE and ResNet-50 for the SCG and the vision baseline (paper Sec.
+  IV.A, IV.B, V.D), 224 px inputs (the ImageNet size), the final layer replaced by 2 outputs.
+- ``"compact"`` (default): MobileNetV3-Small for all three at 64 px inputs: 1.5 M parameters,
+  about 5 ms per sample for a training step on one CPU core (ResNet-18 is 2.7 x slower, and
+  SqueezeNet, without batch norm, trains unreliably from scratch). It gives up the depth and the
+  large input (fine texture of the object at 1.5 mm/px instead of 0.43 mm/px for a 96 px patch)
+  so that the quick preset trains on two CPU cores in minutes; the paper family is for a GPU.
+  Its batch norms use momentum 0.1 instead of torchvision's 0.01 for MobileNetV3 (tuned for
+  long ImageNet runs): with a few hundred steps the running statistics would still lag the
+  weights and the eval-mode predictions would be poor.
+
+ImageNet weights: a backbone loads them when the torchvision checkpoint file is in
+``torch.hub.get_dir()/checkpoints`` (the name torchvision downloads it under) or is given as
+``weights_path``; otherwise it is trained from scratch. Nothing is ever downloaded. The source
+used is logged and returned, and stored in every checkpoint.
+
+A ``GraspNet`` takes float images (N, 3, n, n) in [0, 1] and normalises them itself with the
+ImageNet mean and std, so a checkpoint holds everything inference needs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from pathlib import Path
+
+import numpy as np
+import torch
+import torchvision
+from torch import nn
+
+from bayesgrasp import vpt
+from sim.errors import InputError, UnknownNameError
+
+log = logging.getLogger(__name__)
+
+IMAGENET_MEAN = (0.485, 0.456, 0.406)
+IMAGENET_STD = (0.229, 0.224, 0.225)
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelKind:
+    """One of the three classifiers: what it sees, its label rule and the paper's batch size."""
+
+    name: str
+    sample: str
+    """"window" (GRE windows, ``vpt.WindowDataset``) or "patch" (one grasp patch, ``vpt.PatchDataset``)."""
+    threshold: float
+    """Label 1 when the score is > threshold (for windows: some grasp in the central region)."""
+    paper_batch_size: int
+    label_rule: str
+
+
+MODEL_KINDS: dict[str, ModelKind] = {
+    "gre": ModelKind(
+        "gre", "window", vpt.GRE_THRESHOLD, 20,
+        "window: 1 if a grasp with score > 0 lies in its central region, 0 if no object pixel or "
+        "only score-0 grasps there, excluded otherwise",
+    ),
+    "scg": ModelKind("scg", "patch", vpt.SCG_THRESHOLD, 25, "grasp patch: 1 if score > 0.85 else 0"),
+    "vision": ModelKind("vision", "patch", vpt.VISION_THRESHOLD, 25, "grasp patch: 1 if score > 0.5 else 0"),
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Arch:
+    """An architecture family: a torchvision backbone per model kind and the input side [px]."""
+
+    name: str
+    input_px: int
+    backbones: dict[str, str]
+    bn_momentum: float | None = None
+    """Batch-norm running-statistics momentum to set (None: the backbone's own)."""
+
+
+ARCHS: dict[str, Arch] = {
+    "paper": Arch("paper", 224, {"gre": "vgg16", "scg": "resnet50", "vision": "resnet50"}),
+    "compact": Arch(
+        "compact",
+        64,
+        {"gre": "mobilenet_v3_small", "scg": "mobilenet_v3_small", "vision": "mobilenet_v3_small"},
+        bn_momentum=0.1,
+    ),
+}
+
+
+def model_kind(name: str) -> ModelKind:
+    if name not in MODEL_KINDS:
+        raise UnknownNameError(f"unknown model kind {name!r}; valid: {', '.join(MODEL_KINDS)}")
+    return MODEL_KINDS[name]
+
+
+def arch(name: str) -> Arch:
+    if name not in ARCHS:
+        raise UnknownNameError(f"unknown arch {name!r}; valid: {', '.join(ARCHS)}")
+    return ARCHS[name]
+
+
+def imagenet_weights_file(backbone: str) -> Path:
+    """Where torchvision keeps the ImageNet checkpoint of ``backbone`` (it may be absent)."""
+    weights = torchvision.models.get_model_weights(backbone).IMAGENET1K_V1
+    return Path(torch.hub.get_dir()) / "checkpoints" / Path(weights.url).name
+
+
+def _replace_last_linear(model: nn.Module, n_out: int) -> None:
+    name = [n for n, m in model.named_modules() if isinstance(m, nn.Linear)][-1]
+    parent_name, _, attr = name.rpartition(".")
+    parent = model.get_submodule(parent_name) if parent_name else model
+    old = getattr(parent, attr)
+    setattr(parent, attr, nn.Linear(old.in_features, n_out))
+
+
+class GraspNet(nn.Module):
+    """A 2-output classifier: ``forward`` gives logits, ``predict_proba`` P(label 1) for uint8 images."""
+
+    def __init__(self, backbone: str, kind: str, arch_name: str, input_px: int) -> None:
+        super().__init__()
+        self.backbone_name, self.kind, self.arch_name, self.input_px = backbone, kind, arch_name, int(input_px)
+        self.net = torchvision.models.get_model(backbone, weights=None)
+        self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
+        self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net((x - self.mean) / self.std)
+
+    @torch.no_grad()
+    def predict_proba(self, images: np.ndarray, batch_size: int = 64) -> np.ndarray:
+        """(N,) float64 P(label 1) for (N, n, n, 3) uint8 images at the network's input size."""
+        images = np.asarray(images)
+        if images.ndim != 4 or images.shape[1:] != (self.input_px, self.input_px, 3) or images.dtype != np.uint8:
+            raise InputError(
+                f"images must be (N, {self.input_px}, {self.input_px}, 3) uint8, got {images.shape} {images.dtype}"
+            )
+        was_training = self.training
+        self.eval()
+        out = []
+        for i in range(0, len(images), batch_size):
+            x = torch.from_numpy(np.ascontiguousarray(images[i : i + batch_size].transpose(0, 3, 1, 2)))
+            x = x.to(self.mean.device).float().div_(255.0)
+            out.append(torch.softmax(self(x), dim=1)[:, 1].double().cpu().numpy())
+        self.train(was_training)
+        return np.concatenate(out) if out else np.zeros(0)
+
+
+def build_network(
+    kind: str,
+    arch_name: str = "compact",
+    input_px: int | None = None,
+    pretrained: bool = True,
+    weights_path: str | Path | None = None,
+) -> tuple[GraspNet, str]:
+    """A fresh ``GraspNet`` for ``kind`` ("gre", "scg", "vision") and the weights source it started from.
+
+    With ``pretrained``, the ImageNet weights are loaded from ``weights_path`` (must exist) or, when
+    that is None, from torchvision's cache if the file is there; the source string says which
+    ("imagenet:<file>" or "scratch: ..."). Parameter initialisation uses torch's global RNG: seed
+    it (``training.train`` does, inside ``torch.random.fork_rng``).
+    """
+    model_kind(kind)
+    a = arch(arch_name)
+    backbone = a.backbones[kind]
+    net = GraspNet(backbone, kind, a.name, input_px or a.input_px)
+    source = "scratch: pretrained=False"
+    if pretrained:
+        file = Path(weights_path) if weights_path is not None else imagenet_weights_file(backbone)
+        if weights_path is not None and not file.is_file():
+            raise InputError(f"weights_path {file} does not exist; give a torchvision {backbone} ImageNet checkpoint")
+        if file.is_file():
+            state = torch.load(file, map_location="cpu", weights_only=True)
+            try:
+                net.net.load_state_dict(state)
+            except RuntimeError as exc:
+                raise InputError(f"{file} is not an ImageNet {backbone} state dict: {str(exc).splitlines()[0]}") from None
+            source = f"imagenet:{file}"
+        else:
+            source = f"scratch: no ImageNet weights at {file}"
+    _replace_last_linear(net.net, 2)
+    if a.bn_momentum is not None:
+        for m in net.modules():
+            if isinstance(m, nn.modules.batchnorm._BatchNorm):
+                m.momentum = a.bn_momentum
+    log.info("%s %s (%s, %d px): %s", kind, backbone, a.name, net.input_px, source)
+    return net, source

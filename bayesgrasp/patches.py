@@ -1,0 +1,89 @@
+"""Stable-configuration-generation (SCG) patches: one image patch per grasp configuration (u, v, angle).
+
+A patch is the ``PATCH_PX`` x ``PATCH_PX`` square of the global image centred on the grasp point
+(u, v) [px], rotated about that point so that the finger line is horizontal, and scaled to the
+network input in the same affine warp (``cv2.getRotationMatrix2D`` + ``cv2.warpAffine``, bilinear,
+border replicate). In the patch the grasp point is the centre ``((n - 1) / 2, (n - 1) / 2)`` of
+an ``n`` px input and the fingers close along the patch's horizontal axis.
+
+- ``PATCH_PX = 96``: 1 px = 1 mm, so the patch shows the full 85 mm stroke of the two-finger
+  gripper plus a few mm, i.e. where both fingers land and how much of the object lies to each
+  side of the finger line (the lever arm that makes heavy objects rotate out of the grasp).
+- Angles follow the schema: ``angle_deg`` is the finger-line direction measured from +u towards
+  -v (counter-clockwise as the image is viewed). Rotating the image clockwise by that angle, i.e.
+  ``getRotationMatrix2D(centre, -angle_deg, scale)``, brings the finger line to +u.
+- The gripper is symmetric, so angle + 180 is the same grasp; its patch is the 180-degree
+  rotation of the patch at ``angle`` (exactly, up to interpolation rounding), as is the patch of
+  the 180-degree-augmented image at the mapped grasp ``(W - 1 - u, H - 1 - v, angle)``.
+
+Candidates in one GRE window (paper Sec. IV.B: 9 positions x 6 rotations = 54 patches): the 3 x 3
+grid at offsets ``GRID_OFFSETS_PX`` = 24.5, 49.5, 74.5 px from the window origin (the window
+centre 49.5 +- 25 px; the centres of the nine 25 px cells of its 75 px central region) and the
+angles 0, 30, ..., 150 deg. Candidate index = position index * 6 + angle index, positions
+row-major (v outer, u inner).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from sim.errors import InputError
+
+PATCH_PX = 96
+"""Side of the square cut around the grasp point in the global image [px] (= mm)."""
+
+GRID_OFFSETS_PX = (24.5, 49.5, 74.5)
+"""Candidate grasp-point offsets inside a 100 px window, both axes [px]."""
+
+ANGLES_DEG = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)
+"""Candidate finger-line angles [deg]; 6 angles cover the 180 deg of a symmetric gripper."""
+
+
+def patch_matrix(u_px: float, v_px: float, angle_deg: float, input_px: int, patch_px: int = PATCH_PX) -> np.ndarray:
+    """(2, 3) affine map from global-image pixels to patch pixels for grasp (u, v, angle)."""
+    scale = input_px / patch_px
+    m = cv2.getRotationMatrix2D((float(u_px), float(v_px)), -float(angle_deg), scale)
+    c = (input_px - 1) / 2.0
+    m[0, 2] += c - u_px
+    m[1, 2] += c - v_px
+    return m
+
+
+def extract_patch(
+    image: np.ndarray, u_px: float, v_px: float, angle_deg: float, input_px: int, patch_px: int = PATCH_PX
+) -> np.ndarray:
+    """(input_px, input_px, C) patch of ``image`` (H, W, C) for the grasp (u, v, angle_deg).
+
+    ``u_px``, ``v_px`` [px] are in global-image coordinates; the result has the grasp point at its
+    centre and the finger line horizontal.
+    """
+    if image.ndim not in (2, 3):
+        raise InputError(f"image must be (H, W) or (H, W, C), got shape {image.shape}")
+    if not (np.isfinite(u_px) and np.isfinite(v_px) and np.isfinite(angle_deg)):
+        raise InputError(f"grasp must be finite, got u={u_px!r} v={v_px!r} angle={angle_deg!r}")
+    m = patch_matrix(u_px, v_px, angle_deg, input_px, patch_px)
+    return cv2.warpAffine(
+        image, m, (input_px, input_px), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE
+    )
+
+
+def window_candidates(origin: tuple[int, int]) -> np.ndarray:
+    """(54, 3) float array of candidate grasps (u, v, angle_deg) in global pixels for a window origin."""
+    x0, y0 = float(origin[0]), float(origin[1])
+    rows = [
+        (x0 + du, y0 + dv, a) for dv in GRID_OFFSETS_PX for du in GRID_OFFSETS_PX for a in ANGLES_DEG
+    ]
+    return np.asarray(rows, dtype=np.float64)
+
+
+def extract_patches(image: np.ndarray, grasps: np.ndarray, input_px: int, patch_px: int = PATCH_PX) -> np.ndarray:
+    """(N, input_px, input_px, C) patches for ``grasps`` (N, 3) rows (u, v, angle_deg)."""
+    grasps = np.asarray(grasps, dtype=np.float64).reshape(-1, 3)
+    return np.stack([extract_patch(image, u, v, a, input_px, patch_px) for u, v, a in grasps])
+
+
+def footprint_half_extent(angle_deg: float, patch_px: int = PATCH_PX) -> float:
+    """Half-width [px] of the axis-aligned box around (u, v) that contains the rotated patch."""
+    a = np.deg2rad(angle_deg)
+    return 0.5 * patch_px * (abs(np.cos(a)) + abs(np.sin(a)))

@@ -1,0 +1,107 @@
+"""The two-phase Bayesian Grasp policy (paper Sec. IV): global image -> one grasp (u, v, angle).
+
+1. Grasp region estimation: the 20 windows of the 400 x 300 px image (``windows.py``) go through
+   the GRE network; a window is positive when P(graspable) > 0.5. One positive window is drawn
+   at random with the caller's ``numpy.random.Generator`` (as the paper), or the most confident
+   one with ``select="most_confident"``. With no positive window the most confident window is
+   used and the decision's ``notes`` say so.
+2. Stable configuration generation: the 54 candidates of that window (3 x 3 positions x 6
+   angles, ``patches.py``) go through the configuration network (the SCG, or the vision-only
+   baseline for the comparison of Sec. V.D: same class, other network); the most probable one is
+   returned. When none has P > 0.5 it is still returned, with a note.
+
+The grasp is always inside the image: candidate points lie 24.5 .. 74.5 px inside a window.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from bayesgrasp import networks
+from bayesgrasp import patches as patches_mod
+from bayesgrasp import windows as windows_mod
+from sim.errors import InputError, UnknownNameError
+
+SELECT_MODES = ("random", "most_confident")
+IMAGE_SHAPE = (300, 400, 3)
+"""(height, width, channels) of the global RGB image the policy takes."""
+
+POSITIVE_P = 0.5
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class GraspDecision:
+    """One grasp in global image pixels and how it was chosen.
+
+    ``u_px``, ``v_px`` [px], ``angle_deg`` [deg] in [0, 180) (schema conventions);
+    ``window_probs`` (20,) P(graspable) of every window; ``config_probs`` (54,) P(positive) of
+    every candidate of the chosen window (index = position * 6 + angle); ``notes`` the fallbacks.
+    """
+
+    u_px: float
+    v_px: float
+    angle_deg: float
+    window_index: int
+    config_index: int
+    window_probs: np.ndarray
+    config_probs: np.ndarray
+    notes: tuple[str, ...] = ()
+
+    @property
+    def grasp(self) -> tuple[float, float, float]:
+        return (self.u_px, self.v_px, self.angle_deg)
+
+    @property
+    def window_prob(self) -> float:
+        return float(self.window_probs[self.window_index])
+
+    @property
+    def config_prob(self) -> float:
+        return float(self.config_probs[self.config_index])
+
+
+class TwoPhasePolicy:
+    """Bayesian Grasp with ``config_net`` = SCG, or the vision-only baseline with the vision network.
+
+    ``region_net`` is a GRE ``GraspNet``; ``config_net`` a patch ``GraspNet`` (kind "scg" or
+    "vision"). ``select`` is "random" (the paper) or "most_confident".
+    """
+
+    def __init__(self, region_net: networks.GraspNet, config_net: networks.GraspNet, select: str = "random") -> None:
+        if select not in SELECT_MODES:
+            raise UnknownNameError(f"unknown select mode {select!r}; valid: {', '.join(SELECT_MODES)}")
+        if region_net.kind != "gre":
+            raise InputError(f"region_net must be a 'gre' network, got kind {region_net.kind!r}")
+        if config_net.kind not in ("scg", "vision"):
+            raise InputError(f"config_net must be an 'scg' or 'vision' network, got kind {config_net.kind!r}")
+        self.region_net, self.config_net, self.select = region_net.eval(), config_net.eval(), select
+        self.name = "bayesian" if config_net.kind == "scg" else "vision_based"
+        self.origins = windows_mod.window_origins(IMAGE_SHAPE[1], IMAGE_SHAPE[0])
+
+    def __call__(self, rgb: np.ndarray, rng: np.random.Generator) -> GraspDecision:
+        """The grasp for the global image ``rgb`` (300, 400, 3) uint8; ``rng`` draws the window."""
+        rgb = np.asarray(rgb)
+        if rgb.shape != IMAGE_SHAPE or rgb.dtype != np.uint8:
+            raise InputError(f"rgb must be {IMAGE_SHAPE} uint8, got {rgb.shape} {rgb.dtype}")
+        notes: list[str] = []
+        crops = windows_mod.crop_windows(rgb, self.origins)
+        p_win = self.region_net.predict_proba(windows_mod.resize_windows(crops, self.region_net.input_px))
+        positive = np.flatnonzero(p_win > POSITIVE_P)
+        if len(positive) == 0:
+            k = int(np.argmax(p_win))
+            notes.append(f"no window classified graspable (max P={p_win[k]:.3f}); fell back to the most confident window")
+        elif self.select == "random":
+            k = int(rng.choice(positive))
+        else:
+            k = int(positive[np.argmax(p_win[positive])])
+        candidates = patches_mod.window_candidates(tuple(self.origins[k]))
+        p_cfg = self.config_net.predict_proba(patches_mod.extract_patches(rgb, candidates, self.config_net.input_px))
+        c = int(np.argmax(p_cfg))
+        if p_cfg[c] <= POSITIVE_P:
+            notes.append(f"no configuration classified positive (max P={p_cfg[c]:.3f}); returned the most probable")
+        u, v, a = candidates[c]
+        p_win.flags.writeable = False
+        p_cfg.flags.writeable = False
+        return GraspDecision(float(u), float(v), float(a), k, c, p_win, p_cfg, tuple(notes))

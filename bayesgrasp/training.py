@@ -1,0 +1,486 @@
+"""Training, evaluation and checkpoints of the GRE, SCG and vision-baseline classifiers.
+
+``train(data, kind, cfg, out_dir)`` fits one classifier and writes, in ``out_dir``:
+
+- ``model.pt``: ``{"state_dict", "config", "model_kind", "arch", "backbone", "input_px",
+  "label_rule", "threshold", "seed", "weights_source", "holdout_object", "format"}``;
+- ``config.json``: the same metadata (no weights) plus the split sizes and final accuracies;
+- ``history.csv`` and ``history.png``: per-epoch loss and accuracy, train and test.
+
+Splits. Without ``holdout_object`` (known-object accuracy, paper Sec. V.B) the dataset is split
+at random (``cfg.seed``) by grasp for patch models and by scene for the GRE (its samples are the
+windows of a scene, which share the scene's objects and lighting); both 180-degree copies of a
+grasp or scene fall on the same side. With ``holdout_object`` (leave-one-object-out) the test set
+is every grasp on that object (every window showing it, for the GRE) and the training set keeps
+only samples whose image does not show a single pixel of it, so the network never sees it.
+
+After the last epoch the batch-norm statistics are recomputed over the training set at the final
+weights (``recalibrate_batch_norm``); the final accuracies and the checkpoint use them, the
+per-epoch test accuracies the running averages of the time.
+
+Randomness: parameter initialisation and dropout use torch's RNG seeded with ``cfg.seed`` inside
+``torch.random.fork_rng`` (the caller's RNG state is untouched), batch order a
+``torch.Generator`` and the split a ``numpy.random.default_rng``, all from ``cfg.seed``.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import logging
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.data import DataLoader, Dataset, Subset
+
+from bayesgrasp import __version__
+from bayesgrasp import networks, vpt
+from bayesgrasp import patches as patches_mod
+from bayesgrasp import windows as windows_mod
+from sim.errors import InputError, UnknownNameError
+
+log = logging.getLogger(__name__)
+
+CHECKPOINT_FORMAT = 1
+
+PAPER_KNOWN_ACCURACY = {"train": 0.92, "test": 0.86}
+"""Paper Sec. V.B, SCG (score > 0.85) on the known objects (shared/reference/table1.json)."""
+
+PAPER_HOLDOUT_ACCURACY = {
+    "screw": 0.66,
+    "yogurt": 0.82,
+    "tennis_container": 0.85,
+    "flashlight": 0.77,
+    "metal_bar": 0.83,
+}
+"""Paper Sec. V.B, SCG leave-one-object-out test accuracy (shared/reference/table1.json)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainConfig:
+    """Hyper-parameters of one training; defaults are the paper's (Sec. IV.A, IV.B, V.D).
+
+    ``batch_size`` None means the paper's per-model value (20 GRE, 25 SCG and vision);
+    ``input_px`` None the architecture's (64 compact, 224 paper). ``momentum`` and
+    ``weight_decay`` are not given in the paper (0.9 and 0 here). ``max_train_samples`` /
+    ``max_test_samples`` cap the sets by a seeded random subset (None: no cap).
+    """
+
+    arch: str = "compact"
+    epochs: int = 165
+    batch_size: int | None = None
+    lr: float = 0.01
+    momentum: float = 0.9
+    weight_decay: float = 0.0
+    test_fraction: float = 0.2
+    input_px: int | None = None
+    augment_180: bool = True
+    pretrained: bool = True
+    weights_path: str | None = None
+    max_train_samples: int | None = None
+    max_test_samples: int | None = None
+    seed: int = 0
+    device: str = "cpu"
+    num_threads: int | None = None
+
+    def __post_init__(self) -> None:
+        networks.arch(self.arch)
+        for name in ("epochs", "batch_size", "input_px", "max_train_samples", "max_test_samples", "num_threads"):
+            v = getattr(self, name)
+            if v is not None and (not isinstance(v, int) or isinstance(v, bool) or v < 1):
+                raise InputError(f"TrainConfig.{name} must be an integer >= 1, got {v!r}")
+        if self.input_px is not None and self.input_px < 32:
+            raise InputError(f"TrainConfig.input_px must be >= 32 (the backbones downsample 32 x), got {self.input_px}")
+        for name in ("lr", "momentum", "weight_decay"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise InputError(f"TrainConfig.{name} must be a finite number >= 0, got {v!r}")
+        if self.lr <= 0:
+            raise InputError(f"TrainConfig.lr must be > 0, got {self.lr!r}")
+        if not (0.0 <= self.test_fraction < 1.0):
+            raise InputError(f"TrainConfig.test_fraction must be in [0, 1), got {self.test_fraction!r}")
+        if not isinstance(self.seed, int) or self.seed < 0:
+            raise InputError(f"TrainConfig.seed must be an integer >= 0, got {self.seed!r}")
+        try:
+            torch.device(self.device)
+        except RuntimeError:
+            raise InputError(f"TrainConfig.device must be a torch device such as 'cpu' or 'cuda', got {self.device!r}") from None
+
+    @classmethod
+    def quick(cls, **overrides) -> TrainConfig:
+        """A preset for two CPU cores: compact arch, 10 epochs, <= 1000 train / 250 test samples."""
+        base = dict(arch="compact", epochs=10, max_train_samples=1000, max_test_samples=250)
+        base.update(overrides)
+        return cls(**base)
+
+    def resolved(self, kind: str) -> TrainConfig:
+        """This config with ``batch_size`` and ``input_px`` filled in for model kind ``kind``."""
+        return dataclasses.replace(
+            self,
+            batch_size=self.batch_size or networks.model_kind(kind).paper_batch_size,
+            input_px=self.input_px or networks.arch(self.arch).input_px,
+        )
+
+
+@dataclasses.dataclass(frozen=True)
+class EpochRecord:
+    epoch: int
+    train_loss: float
+    train_accuracy: float
+    test_loss: float
+    test_accuracy: float
+    seconds: float
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class TrainResult:
+    """What ``train`` produced. ``train_accuracy``/``test_accuracy`` are eval-mode, after the last epoch."""
+
+    model: networks.GraspNet
+    out_dir: Path
+    checkpoint: Path
+    history: tuple[EpochRecord, ...]
+    train_accuracy: float
+    test_accuracy: float
+    n_train: int
+    n_test: int
+    weights_source: str
+    holdout_object: str | None
+
+
+# ----------------------------------------------------------------------------------------------
+# Splits
+
+
+def _split_ids(ids: np.ndarray, test_fraction: float, rng: np.random.Generator) -> np.ndarray:
+    """Boolean mask over ``ids`` of the rows whose id fell in the test part."""
+    unique = np.unique(ids)
+    n_test = int(round(test_fraction * len(unique)))
+    test_ids = rng.permutation(unique)[:n_test]
+    return np.isin(ids, test_ids)
+
+
+def _patch_shows(data: vpt.VPTData, g: int, name: str) -> bool:
+    """Whether the patch of grasp ``g`` could contain a pixel of object ``name``."""
+    s = int(data.scene_index[g])
+    mask = data.object_pixels(s, name)
+    r = patches_mod.footprint_half_extent(float(data.angle_deg[g]))
+    u, v = float(data.u_px[g]), float(data.v_px[g])
+    h, w = mask.shape
+    x0, x1 = max(0, int(math.floor(u - r))), min(w, int(math.ceil(u + r)) + 1)
+    y0, y1 = max(0, int(math.floor(v - r))), min(h, int(math.ceil(v + r)) + 1)
+    return bool(mask[y0:y1, x0:x1].any())
+
+
+def make_datasets(
+    data: vpt.VPTData, kind: str, cfg: TrainConfig, holdout_object: str | None = None
+) -> tuple[Dataset, Dataset]:
+    """(train, test) datasets for ``kind`` under ``cfg`` (resolved); see the module docstring."""
+    mk = networks.model_kind(kind)
+    cfg = cfg.resolved(kind)
+    rng = np.random.default_rng(cfg.seed)
+    if holdout_object is not None and holdout_object not in data.objects():
+        raise UnknownNameError(
+            f"holdout_object {holdout_object!r} is not in the dataset; valid: {', '.join(data.objects()) or '(none)'}"
+        )
+    if cfg.augment_180:
+        data = data.with_180_augmentation()
+    n = cfg.input_px
+    if mk.sample == "patch":
+        if holdout_object is None:
+            is_test = _split_ids(data.grasp_row, cfg.test_fraction, rng)
+            train_idx, test_idx = np.flatnonzero(~is_test), np.flatnonzero(is_test)
+        else:
+            is_test = data.object_name == holdout_object
+            test_idx = np.flatnonzero(is_test)
+            train_idx = np.asarray(
+                [g for g in np.flatnonzero(~is_test) if not _patch_shows(data, int(g), holdout_object)], dtype=np.int64
+            )
+        train_ds = vpt.PatchDataset(data, n, mk.threshold, train_idx)
+        test_ds = vpt.PatchDataset(data, n, mk.threshold, test_idx)
+    else:
+        wpx = windows_mod.WINDOW_PX
+        if holdout_object is None:
+            is_test = _split_ids(data.scene_row, cfg.test_fraction, rng)
+            train_ds = vpt.WindowDataset(data, n, scenes=np.flatnonzero(~is_test))
+            test_ds = vpt.WindowDataset(data, n, scenes=np.flatnonzero(is_test))
+        else:
+            def shows(s: int, o: np.ndarray) -> bool:
+                return bool(data.object_pixels(s, holdout_object)[o[1] : o[1] + wpx, o[0] : o[0] + wpx].any())
+
+            train_ds = vpt.WindowDataset(data, n, window_filter=lambda s, o: not shows(s, o))
+            test_ds = vpt.WindowDataset(data, n, window_filter=shows)
+    train_ds = _cap(train_ds, cfg.max_train_samples, rng)
+    test_ds = _cap(test_ds, cfg.max_test_samples, rng)
+    if len(train_ds) == 0:
+        raise InputError(f"no training samples for {kind} (holdout_object={holdout_object!r}); the dataset is too small")
+    return train_ds, test_ds
+
+
+def _cap(ds: Dataset, cap: int | None, rng: np.random.Generator) -> Dataset:
+    if cap is None or len(ds) <= cap:
+        return ds
+    return Subset(ds, np.sort(rng.choice(len(ds), size=cap, replace=False)).tolist())
+
+
+# ----------------------------------------------------------------------------------------------
+# Training
+
+
+@torch.no_grad()
+def accuracy(model: networks.GraspNet, dataset: Dataset, batch_size: int = 64) -> tuple[float, float]:
+    """(mean cross-entropy loss, accuracy) of ``model`` in eval mode on ``dataset``; NaN when empty."""
+    if len(dataset) == 0:
+        return float("nan"), float("nan")
+    was_training = model.training
+    model.eval()
+    device = model.mean.device
+    loss_sum, correct = 0.0, 0
+    for x, y in DataLoader(dataset, batch_size=batch_size, shuffle=False):
+        logits = model(x.to(device))
+        y = y.to(device)
+        loss_sum += float(torch.nn.functional.cross_entropy(logits, y, reduction="sum"))
+        correct += int((logits.argmax(1) == y).sum())
+    model.train(was_training)
+    return loss_sum / len(dataset), correct / len(dataset)
+
+
+@torch.no_grad()
+def recalibrate_batch_norm(model: networks.GraspNet, dataset: Dataset, batch_size: int) -> None:
+    """Replace the batch-norm running statistics by their average over ``dataset`` at the final weights.
+
+    The running averages trail the weights by roughly 1 / momentum steps; after a short training
+    they describe an older network and eval-mode predictions suffer (seen: 66 % instead of 100 %
+    train accuracy after 40 steps). One forward pass in train mode, no gradient, fixes that.
+    """
+    bns = [m for m in model.modules() if isinstance(m, torch.nn.modules.batchnorm._BatchNorm)]
+    if not bns or len(dataset) < 2:
+        return
+    momenta = [m.momentum for m in bns]
+    for m in bns:
+        m.reset_running_stats()
+        m.momentum = None  # cumulative average
+    model.train()
+    device = model.mean.device
+    for x, _ in DataLoader(dataset, batch_size=batch_size, shuffle=False, drop_last=len(dataset) % batch_size == 1):
+        model(x.to(device))
+    for m, mom in zip(bns, momenta):
+        m.momentum = mom
+    model.eval()
+
+
+def train(
+    data: vpt.VPTData,
+    model_kind: str,
+    cfg: TrainConfig,
+    out_dir: str | Path,
+    holdout_object: str | None = None,
+    progress: bool = True,
+) -> TrainResult:
+    """Train the ``model_kind`` classifier ("gre", "scg", "vision") on ``data``; write the outputs to ``out_dir``."""
+    from tqdm.auto import tqdm
+
+    mk = networks.model_kind(model_kind)
+    cfg = cfg.resolved(model_kind)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    train_ds, test_ds = make_datasets(data, model_kind, cfg, holdout_object)
+    log.info("%s: %d train / %d test samples (holdout_object=%s)", model_kind, len(train_ds), len(test_ds), holdout_object)
+    old_threads = torch.get_num_threads()
+    if cfg.num_threads:
+        torch.set_num_threads(cfg.num_threads)
+    history: list[EpochRecord] = []
+    try:
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(cfg.seed)
+            model, source = networks.build_network(
+                model_kind, cfg.arch, cfg.input_px, pretrained=cfg.pretrained, weights_path=cfg.weights_path
+            )
+            model.to(cfg.device)
+            gen = torch.Generator().manual_seed(cfg.seed)
+            loader = DataLoader(
+                train_ds,
+                batch_size=cfg.batch_size,
+                shuffle=True,
+                generator=gen,
+                drop_last=len(train_ds) % cfg.batch_size == 1 and len(train_ds) > 1,  # batch norm needs 2
+            )
+            opt = torch.optim.SGD(model.parameters(), lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
+            bar = tqdm(range(1, cfg.epochs + 1), desc=f"train {model_kind}", unit="epoch", disable=not progress)
+            for epoch in bar:
+                t0 = time.perf_counter()
+                model.train()
+                loss_sum, correct, seen = 0.0, 0, 0
+                for x, y in loader:
+                    x, y = x.to(cfg.device), y.to(cfg.device)
+                    logits = model(x)
+                    loss = torch.nn.functional.cross_entropy(logits, y)
+                    opt.zero_grad()
+                    loss.backward()
+                    opt.step()
+                    loss_sum += loss.item() * len(y)
+                    correct += int((logits.argmax(1) == y).sum())
+                    seen += len(y)
+                test_loss, test_acc = accuracy(model, test_ds)
+                rec = EpochRecord(epoch, loss_sum / seen, correct / seen, test_loss, test_acc, time.perf_counter() - t0)
+                history.append(rec)
+                bar.set_postfix(loss=f"{rec.train_loss:.3f}", acc=f"{rec.train_accuracy:.2f}", test=f"{test_acc:.2f}")
+            recalibrate_batch_norm(model, train_ds, cfg.batch_size)
+            train_acc = accuracy(model, train_ds)[1]
+            test_acc = accuracy(model, test_ds)[1]
+    finally:
+        torch.set_num_threads(old_threads)
+
+    meta = {
+        "format": CHECKPOINT_FORMAT,
+        "config": dataclasses.asdict(cfg),
+        "model_kind": model_kind,
+        "arch": cfg.arch,
+        "backbone": model.backbone_name,
+        "input_px": model.input_px,
+        "label_rule": mk.label_rule,
+        "threshold": mk.threshold,
+        "seed": cfg.seed,
+        "weights_source": source,
+        "holdout_object": holdout_object,
+    }
+    ckpt = out_dir / "model.pt"
+    torch.save({**meta, "state_dict": {k: v.cpu() for k, v in model.state_dict().items()}}, ckpt)
+    summary = {
+        **meta,
+        "n_train": len(train_ds),
+        "n_test": len(test_ds),
+        "train_accuracy": train_acc,
+        "test_accuracy": test_acc,
+        "bayesgrasp_version": __version__,
+        "torch_version": torch.__version__,
+        "dataset": {"schema_version": data.schema_version, "seed": data.seed, "created_by": data.created_by},
+    }
+    (out_dir / "config.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    _write_history(history, out_dir, f"{model_kind} ({cfg.arch}, holdout={holdout_object})")
+    log.info("%s: train accuracy %.3f, test accuracy %.3f -> %s", model_kind, train_acc, test_acc, ckpt)
+    return TrainResult(
+        model=model,
+        out_dir=out_dir,
+        checkpoint=ckpt,
+        history=tuple(history),
+        train_accuracy=train_acc,
+        test_accuracy=test_acc,
+        n_train=len(train_ds),
+        n_test=len(test_ds),
+        weights_source=source,
+        holdout_object=holdout_object,
+    )
+
+
+def _json_default(o):
+    return float(o) if isinstance(o, np.floating) else str(o)
+
+
+def _write_history(history: list[EpochRecord], out_dir: Path, title: str) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fields = [f.name for f in dataclasses.fields(EpochRecord)]
+    with open(out_dir / "history.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(fields)
+        for r in history:
+            w.writerow([getattr(r, f) for f in fields])
+    fig = Figure(figsize=(9, 3.5))
+    FigureCanvasAgg(fig)
+    ep = [r.epoch for r in history]
+    for i, (what, label) in enumerate((("loss", "cross-entropy loss"), ("accuracy", "accuracy"))):
+        ax = fig.add_subplot(1, 2, i + 1)
+        ax.plot(ep, [getattr(r, f"train_{what}") for r in history], label="train")
+        ax.plot(ep, [getattr(r, f"test_{what}") for r in history], label="test")
+        ax.set_xlabel("epoch")
+        ax.set_ylabel(label)
+        ax.legend()
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(out_dir / "history.png", dpi=100)
+
+
+def load_checkpoint(path: str | Path, device: str = "cpu") -> networks.GraspNet:
+    """The network saved by ``train`` at ``path`` (``model.pt``), in eval mode on ``device``."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"checkpoint not found: {path}")
+    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    if not isinstance(ckpt, dict) or ckpt.get("format") != CHECKPOINT_FORMAT:
+        raise InputError(f"{path} is not a bayesgrasp checkpoint of format {CHECKPOINT_FORMAT}")
+    model, _ = networks.build_network(ckpt["model_kind"], ckpt["arch"], ckpt["input_px"], pretrained=False)
+    model.load_state_dict(ckpt["state_dict"])
+    return model.to(device).eval()
+
+
+# ----------------------------------------------------------------------------------------------
+# Evaluation
+
+
+@dataclasses.dataclass(frozen=True)
+class HoldoutAccuracy:
+    object_name: str
+    test_accuracy: float
+    n_test: int
+    paper: float | None
+
+
+@dataclasses.dataclass(frozen=True)
+class EvaluationReport:
+    """Classification accuracy of one model kind, with the paper's numbers beside (SCG only)."""
+
+    model_kind: str
+    train_accuracy: float
+    test_accuracy: float
+    paper_train: float | None
+    paper_test: float | None
+    holdout: tuple[HoldoutAccuracy, ...]
+
+    def format_table(self) -> str:
+        def pct(x):
+            return "  -  " if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:4.0f}%"
+
+        lines = [
+            f"{self.model_kind} classification accuracy        ours  paper",
+            f"  known objects, train                {pct(self.train_accuracy)}  {pct(self.paper_train)}",
+            f"  known objects, test                 {pct(self.test_accuracy)}  {pct(self.paper_test)}",
+        ]
+        for h in self.holdout:
+            lines.append(f"  leave-one-out {h.object_name:<20s}  {pct(h.test_accuracy)}  {pct(h.paper)}")
+        return "\n".join(lines)
+
+
+def evaluate(
+    data: vpt.VPTData,
+    model_kind: str,
+    cfg: TrainConfig,
+    out_dir: str | Path,
+    holdout_objects: tuple[str, ...] | None = None,
+    progress: bool = True,
+) -> EvaluationReport:
+    """Known-object train/test accuracy, then one training per held-out object (paper Sec. V.B).
+
+    ``holdout_objects`` None: every object of the dataset. Runs go to ``out_dir/known`` and
+    ``out_dir/holdout_<object>``. The paper's numbers are given for the SCG only.
+    """
+    out_dir = Path(out_dir)
+    known = train(data, model_kind, cfg, out_dir / "known", progress=progress)
+    is_scg = model_kind == "scg"
+    rows = []
+    for name in data.objects() if holdout_objects is None else holdout_objects:
+        r = train(data, model_kind, cfg, out_dir / f"holdout_{name}", holdout_object=name, progress=progress)
+        rows.append(HoldoutAccuracy(name, r.test_accuracy, r.n_test, PAPER_HOLDOUT_ACCURACY.get(name) if is_scg else None))
+    return EvaluationReport(
+        model_kind=model_kind,
+        train_accuracy=known.train_accuracy,
+        test_accuracy=known.test_accuracy,
+        paper_train=PAPER_KNOWN_ACCURACY["train"] if is_scg else None,
+        paper_test=PAPER_KNOWN_ACCURACY["test"] if is_scg else None,
+        holdout=tuple(rows),
+    )

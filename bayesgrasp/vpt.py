@@ -1,0 +1,426 @@
+"""The VPT dataset in memory: reader of the HDF5 file (docs/dataset_schema.md) and PyTorch datasets.
+
+``load_vpt(path)`` reads a schema-version-1 file into a frozen ``VPTData`` of read-only numpy
+arrays, keeping only the valid grasp rows. ``VPTData.with_180_augmentation()`` appends the
+180-degree-rotated copy of every scene (paper Sec. III.B). Three ``torch.utils.data.Dataset``s
+turn it into network samples:
+
+- ``WindowDataset``: GRE windows (``windows.py``), label 1 / 0 per window, excluded windows dropped;
+- ``PatchDataset``: one patch per grasp at its own (u, v, angle) (``patches.py``), label
+  ``score > threshold``: ``SCG_THRESHOLD`` = 0.85 for the SCG (``scg_patches``),
+  ``VISION_THRESHOLD`` = 0.5 for the vision-only baseline (``vision_patches``).
+
+Samples are ``(image, label)``: a float32 tensor (3, n, n) with values in [0, 1] (the network
+normalises) and an int64 label.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.data import Dataset
+
+from bayesgrasp import patches as patches_mod
+from bayesgrasp import windows as windows_mod
+from sim.errors import InputError
+
+log = logging.getLogger(__name__)
+
+SCHEMA_VERSIONS_READ = (1,)
+"""``schema_version`` values this reader understands."""
+
+SCG_THRESHOLD = 0.85
+"""SCG label: 1 when score > 0.85 (paper Sec. IV.B), the 'stable' class."""
+
+VISION_THRESHOLD = 0.5
+"""Vision-baseline label: 1 when score > 0.5 (paper Sec. V.D): vision sees drops, not slip."""
+
+GRE_THRESHOLD = 0.0
+"""GRE label: a window is positive when it holds a grasp with score > 0 (paper Sec. IV.A)."""
+
+_SCENE_KEYS = ("rgb", "object_mask", "object_names")
+_GRASP_KEYS = ("scene_index", "u_px", "v_px", "angle_deg", "score", "class", "object_name", "valid")
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a = np.ascontiguousarray(a)
+    a.flags.writeable = False
+    return a
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class VPTData:
+    """A VPT dataset in memory: S scenes, N valid grasps. Arrays are read-only.
+
+    Scenes: ``rgb`` (S, H, W, 3) uint8, ``depth`` (S, H, W) float32 [m] or None, ``object_mask``
+    (S, H, W) uint8 (k > 0: object ``object_names[s][k - 1]``), ``scene_row`` (S,) row of the scene
+    in the file, ``rotated`` (S,) True for a 180-degree-augmented copy.
+    Grasps: ``scene_index`` (N,) into the scenes above, ``u_px``, ``v_px`` [px], ``angle_deg``
+    [deg], ``score`` in [0, 1], ``grasp_class`` (0..3), ``object_name`` ('' when none),
+    ``grasp_row`` (N,) row in the file's ``/grasps`` (an augmented copy keeps its source's row,
+    so splits by ``grasp_row`` keep both copies on one side).
+    """
+
+    rgb: np.ndarray
+    depth: np.ndarray | None
+    object_mask: np.ndarray
+    object_names: tuple[tuple[str, ...], ...]
+    scene_row: np.ndarray
+    rotated: np.ndarray
+    scene_index: np.ndarray
+    u_px: np.ndarray
+    v_px: np.ndarray
+    angle_deg: np.ndarray
+    score: np.ndarray
+    grasp_class: np.ndarray
+    object_name: np.ndarray
+    grasp_row: np.ndarray
+    schema_version: int = 1
+    seed: int = 0
+    created_by: str = ""
+    config_json: str = "{}"
+    n_skipped: int = 0
+    """Rows of the file's ``/grasps`` left out: ``valid`` false or non-finite values."""
+
+    def __post_init__(self) -> None:
+        s = self.rgb.shape[0]
+        if self.rgb.ndim != 4 or self.rgb.shape[3] != 3 or self.rgb.dtype != np.uint8:
+            raise InputError(f"rgb must be (S, H, W, 3) uint8, got {self.rgb.shape} {self.rgb.dtype}")
+        if self.object_mask.shape != self.rgb.shape[:3]:
+            raise InputError(f"object_mask must be {self.rgb.shape[:3]}, got {self.object_mask.shape}")
+        if self.depth is not None and self.depth.shape != self.rgb.shape[:3]:
+            raise InputError(f"depth must be {self.rgb.shape[:3]}, got {self.depth.shape}")
+        if len(self.object_names) != s or self.scene_row.shape != (s,) or self.rotated.shape != (s,):
+            raise InputError(f"per-scene arrays must have {s} rows")
+        n = self.scene_index.shape[0]
+        for name in ("u_px", "v_px", "angle_deg", "score", "grasp_class", "object_name", "grasp_row"):
+            if getattr(self, name).shape != (n,):
+                raise InputError(f"{name} must have shape ({n},), got {getattr(self, name).shape}")
+        if n and (self.scene_index.min() < 0 or self.scene_index.max() >= s):
+            raise InputError(f"scene_index must be in [0, {s}), got [{self.scene_index.min()}, {self.scene_index.max()}]")
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if isinstance(v, np.ndarray) and (v.flags.writeable or not v.flags.c_contiguous):
+                object.__setattr__(self, f.name, _readonly(v))
+
+    @property
+    def n_scenes(self) -> int:
+        return int(self.rgb.shape[0])
+
+    @property
+    def n_grasps(self) -> int:
+        return int(self.scene_index.shape[0])
+
+    @property
+    def image_size(self) -> tuple[int, int]:
+        """(width, height) [px] of the global images."""
+        return int(self.rgb.shape[2]), int(self.rgb.shape[1])
+
+    @property
+    def grasps(self) -> np.ndarray:
+        """(N, 3) float64 rows (u, v, angle_deg)."""
+        return np.stack([self.u_px, self.v_px, self.angle_deg], axis=1).astype(np.float64)
+
+    def objects(self) -> tuple[str, ...]:
+        """Sorted names of the objects grasped in this dataset."""
+        return tuple(sorted({str(n) for n in self.object_name if n}))
+
+    def object_pixels(self, scene: int, name: str) -> np.ndarray:
+        """(H, W) bool mask of object ``name`` in scene ``scene`` (all False when absent)."""
+        names = self.object_names[scene]
+        if name not in names:
+            return np.zeros(self.object_mask.shape[1:], dtype=bool)
+        return self.object_mask[scene] == names.index(name) + 1
+
+    def rotated_180(self) -> VPTData:
+        """The 180-degree-rotated dataset: images rotated, ``u' = W-1-u``, ``v' = H-1-v``, angle kept."""
+        w, h = self.image_size
+        return dataclasses.replace(
+            self,
+            rgb=self.rgb[:, ::-1, ::-1],
+            depth=None if self.depth is None else self.depth[:, ::-1, ::-1],
+            object_mask=self.object_mask[:, ::-1, ::-1],
+            rotated=~self.rotated,
+            u_px=((w - 1) - self.u_px).astype(np.float32),
+            v_px=((h - 1) - self.v_px).astype(np.float32),
+        )
+
+    def with_180_augmentation(self) -> VPTData:
+        """This dataset followed by its 180-degree-rotated copy (2S scenes, 2N grasps)."""
+        r = self.rotated_180()
+        s = self.n_scenes
+
+        def cat(a, b):
+            return None if a is None else np.concatenate([a, b])
+
+        return dataclasses.replace(
+            self,
+            rgb=cat(self.rgb, r.rgb),
+            depth=cat(self.depth, r.depth),
+            object_mask=cat(self.object_mask, r.object_mask),
+            object_names=self.object_names + r.object_names,
+            scene_row=cat(self.scene_row, r.scene_row),
+            rotated=cat(self.rotated, r.rotated),
+            scene_index=cat(self.scene_index, r.scene_index + s),
+            u_px=cat(self.u_px, r.u_px),
+            v_px=cat(self.v_px, r.v_px),
+            angle_deg=cat(self.angle_deg, r.angle_deg),
+            score=cat(self.score, r.score),
+            grasp_class=cat(self.grasp_class, r.grasp_class),
+            object_name=cat(self.object_name, r.object_name),
+            grasp_row=cat(self.grasp_row, r.grasp_row),
+        )
+
+
+# ----------------------------------------------------------------------------------------------
+# Reader
+
+
+def _str_array(values) -> np.ndarray:
+    out = [v.decode("utf-8") if isinstance(v, bytes) else str(v) for v in np.asarray(values).reshape(-1)]
+    return np.asarray(out, dtype=str) if out else np.zeros(0, dtype="<U1")
+
+
+def _attr(f, name: str, default=None):
+    v = f.attrs.get(name, default)
+    if isinstance(v, bytes):
+        v = v.decode("utf-8")
+    if isinstance(v, np.generic):
+        v = v.item()
+    return v
+
+
+def load_vpt(path: str | Path, *, with_depth: bool = False, allow_incomplete: bool = False) -> VPTData:
+    """Read a VPT HDF5 file (docs/dataset_schema.md) into memory, keeping only valid grasp rows.
+
+    Raises ``InputError`` for a missing file, an unknown ``schema_version``, a missing dataset,
+    inconsistent shapes, or (unless ``allow_incomplete``) a file whose ``complete`` flag is false.
+    ``with_depth`` also loads ``/scenes/depth`` (the networks use RGB only, as the paper).
+    """
+    import h5py
+
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"VPT file not found: {path}")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise InputError(f"cannot open {path} as HDF5: {exc}") from None
+    with f:
+        version = _attr(f, "schema_version")
+        if version not in SCHEMA_VERSIONS_READ:
+            raise InputError(
+                f"{path}: schema_version {version!r} is not supported; this reader reads "
+                f"schema_version {', '.join(map(str, SCHEMA_VERSIONS_READ))}"
+            )
+        if not allow_incomplete and not bool(_attr(f, "complete", False)):
+            raise InputError(
+                f"{path}: the file is marked complete=false (shards not merged); merge it or "
+                "pass allow_incomplete=True"
+            )
+        for group, keys in (("scenes", _SCENE_KEYS), ("grasps", _GRASP_KEYS)):
+            missing = [k for k in keys if f"{group}/{k}" not in f]
+            if missing:
+                raise InputError(f"{path}: missing dataset(s) {', '.join(f'/{group}/{k}' for k in missing)}")
+        sc, gr = f["scenes"], f["grasps"]
+        rgb = np.asarray(sc["rgb"][()], dtype=np.uint8)
+        width, height = _attr(f, "image_width_px", rgb.shape[2]), _attr(f, "image_height_px", rgb.shape[1])
+        if rgb.ndim != 4 or rgb.shape[1:] != (height, width, 3):
+            raise InputError(f"{path}: /scenes/rgb must be (S, {height}, {width}, 3), got {rgb.shape}")
+        mask = np.asarray(sc["object_mask"][()], dtype=np.uint8)
+        depth = np.asarray(sc["depth"][()], dtype=np.float32) if with_depth and "depth" in sc else None
+        names_json = _str_array(sc["object_names"][()])
+        try:
+            object_names = tuple(tuple(str(n) for n in json.loads(j)) for j in names_json)
+        except (json.JSONDecodeError, TypeError) as exc:
+            raise InputError(f"{path}: /scenes/object_names must hold JSON lists of names: {exc}") from None
+
+        g = {k: gr[k][()] for k in _GRASP_KEYS}
+        n = len(g["scene_index"])
+        scene_index = np.asarray(g["scene_index"], dtype=np.int64)
+        u, v = np.asarray(g["u_px"], np.float32), np.asarray(g["v_px"], np.float32)
+        angle, score = np.asarray(g["angle_deg"], np.float32), np.asarray(g["score"], np.float32)
+        keep = np.asarray(g["valid"], dtype=bool)
+        finite = np.isfinite(u) & np.isfinite(v) & np.isfinite(angle) & np.isfinite(score)
+        in_range = (scene_index >= 0) & (scene_index < rgb.shape[0])
+        bad = keep & ~(finite & in_range)
+        if bad.any():
+            log.warning("%s: %d row(s) marked valid have non-finite values or a bad scene_index; skipped", path, bad.sum())
+        keep &= finite & in_range
+        n_skipped = int(n - keep.sum())
+        if n_skipped:
+            log.info("%s: skipped %d of %d grasp rows (invalid)", path, n_skipped, n)
+        return VPTData(
+            rgb=rgb,
+            depth=depth,
+            object_mask=mask,
+            object_names=object_names,
+            scene_row=np.arange(rgb.shape[0], dtype=np.int64),
+            rotated=np.zeros(rgb.shape[0], dtype=bool),
+            scene_index=scene_index[keep],
+            u_px=u[keep],
+            v_px=v[keep],
+            angle_deg=np.mod(angle[keep], 180.0).astype(np.float32),
+            score=score[keep],
+            grasp_class=np.asarray(g["class"], dtype=np.int8)[keep],
+            object_name=_str_array(g["object_name"])[keep],
+            grasp_row=np.flatnonzero(keep).astype(np.int64),
+            schema_version=int(version),
+            seed=int(_attr(f, "seed", 0)),
+            created_by=str(_attr(f, "created_by", "")),
+            config_json=str(_attr(f, "config_json", "{}")),
+            n_skipped=n_skipped,
+        )
+
+
+# ----------------------------------------------------------------------------------------------
+# Synthetic data (tests and smoke runs)
+
+
+def synthetic_bar_data(
+    rng: np.random.Generator, n_scenes: int = 4, grasps_per_scene: int = 10, width_px: int = 400, height_px: int = 300
+) -> VPTData:
+    """Synthetic scenes: one bright bar per scene on a dark table; grasps on the bar.
+
+    A grasp whose finger line is within 30 deg of perpendicular to the bar scores 0.95 (stable),
+    one within 30 deg of parallel to it scores 0.3 (falls); none in between is drawn. Real images
+    for the learning stack's tests, not a model of the physics.
+    """
+    import cv2
+
+    rgb = np.empty((n_scenes, height_px, width_px, 3), dtype=np.uint8)
+    mask = np.zeros((n_scenes, height_px, width_px), dtype=np.uint8)
+    rows: list[tuple] = []
+    for s in range(n_scenes):
+        rgb[s] = rng.integers(20, 60, size=(height_px, width_px, 3), dtype=np.uint8)
+        cx, cy = rng.uniform(80, width_px - 80), rng.uniform(80, height_px - 80)
+        bar_deg = rng.uniform(0, 180)
+        d = np.array([np.cos(np.deg2rad(bar_deg)), -np.sin(np.deg2rad(bar_deg))])
+        p0, p1 = np.array([cx, cy]) - 60 * d, np.array([cx, cy]) + 60 * d
+        cv2.line(mask[s], tuple(int(round(x)) for x in p0), tuple(int(round(x)) for x in p1), 1, thickness=14)
+        rgb[s][mask[s] > 0] = (230, 210, 60)
+        for _ in range(grasps_per_scene):
+            t = rng.uniform(-45, 45)
+            u, v = np.array([cx, cy]) + t * d
+            stable = bool(rng.integers(0, 2))
+            offset = (90.0 if stable else 0.0) + rng.uniform(-30, 30)
+            score = 0.95 if stable else 0.3
+            rows.append((s, u, v, (bar_deg + offset) % 180.0, score, 3 if stable else 1, "bar"))
+    cols = list(zip(*rows)) if rows else [[]] * 7
+    n = len(rows)
+    return VPTData(
+        rgb=rgb,
+        depth=None,
+        object_mask=mask,
+        object_names=tuple(("bar",) for _ in range(n_scenes)),
+        scene_row=np.arange(n_scenes, dtype=np.int64),
+        rotated=np.zeros(n_scenes, dtype=bool),
+        scene_index=np.asarray(cols[0], dtype=np.int64),
+        u_px=np.asarray(cols[1], dtype=np.float32),
+        v_px=np.asarray(cols[2], dtype=np.float32),
+        angle_deg=np.asarray(cols[3], dtype=np.float32),
+        score=np.asarray(cols[4], dtype=np.float32),
+        grasp_class=np.asarray(cols[5], dtype=np.int8),
+        object_name=np.asarray(cols[6], dtype=str) if n else np.zeros(0, dtype="<U1"),
+        grasp_row=np.arange(n, dtype=np.int64),
+    )
+
+
+# ----------------------------------------------------------------------------------------------
+# PyTorch datasets
+
+
+def _to_tensor(image: np.ndarray) -> torch.Tensor:
+    return torch.from_numpy(np.ascontiguousarray(image.transpose(2, 0, 1))).float().div_(255.0)
+
+
+def scene_window_labels(data: VPTData) -> np.ndarray:
+    """(S, K) int8 GRE labels of every window of every scene (see ``windows.label_windows``)."""
+    w, h = data.image_size
+    origins = windows_mod.window_origins(w, h)
+    out = np.empty((data.n_scenes, len(origins)), dtype=np.int8)
+    order = np.argsort(data.scene_index, kind="stable")
+    bounds = np.searchsorted(data.scene_index[order], np.arange(data.n_scenes + 1))
+    for s in range(data.n_scenes):
+        g = order[bounds[s] : bounds[s + 1]]
+        out[s] = windows_mod.label_windows(data.object_mask[s], data.u_px[g], data.v_px[g], data.score[g], origins)
+    return out
+
+
+class WindowDataset(Dataset):
+    """GRE samples: (window image, label) for every labelled window of the given scenes.
+
+    ``scenes``: indices into ``data``'s scenes (all when None); ``window_filter(scene, origin)``
+    may drop windows (used for leave-one-object-out). Excluded windows (label -1) are dropped.
+    """
+
+    def __init__(self, data: VPTData, input_px: int, scenes=None, window_filter=None) -> None:
+        self.data, self.input_px = data, int(input_px)
+        w, h = data.image_size
+        self.origins = windows_mod.window_origins(w, h)
+        labels = scene_window_labels(data)
+        scenes = np.arange(data.n_scenes) if scenes is None else np.asarray(scenes, dtype=np.int64)
+        items = [
+            (int(s), k, int(labels[s, k]))
+            for s in scenes
+            for k in range(len(self.origins))
+            if labels[s, k] != windows_mod.EXCLUDED and (window_filter is None or window_filter(int(s), self.origins[k]))
+        ]
+        self.items = np.asarray(items, dtype=np.int64).reshape(-1, 3)
+
+    @property
+    def labels(self) -> np.ndarray:
+        return self.items[:, 2]
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def image(self, i: int) -> np.ndarray:
+        s, k, _ = self.items[i]
+        x, y = self.origins[k]
+        crop = self.data.rgb[s, y : y + windows_mod.WINDOW_PX, x : x + windows_mod.WINDOW_PX]
+        return windows_mod.resize_windows(crop[None], self.input_px)[0]
+
+    def __getitem__(self, i: int):
+        return _to_tensor(self.image(i)), torch.tensor(int(self.items[i, 2]))
+
+
+class PatchDataset(Dataset):
+    """SCG / vision samples: one patch per grasp at its own (u, v, angle); label score > threshold."""
+
+    def __init__(self, data: VPTData, input_px: int, threshold: float, grasps=None) -> None:
+        self.data, self.input_px, self.threshold = data, int(input_px), float(threshold)
+        self.indices = np.arange(data.n_grasps) if grasps is None else np.asarray(grasps, dtype=np.int64)
+
+    @property
+    def labels(self) -> np.ndarray:
+        return (self.data.score[self.indices] > self.threshold).astype(np.int64)
+
+    def __len__(self) -> int:
+        return len(self.indices)
+
+    def image(self, i: int) -> np.ndarray:
+        g = int(self.indices[i])
+        d = self.data
+        return patches_mod.extract_patch(
+            d.rgb[d.scene_index[g]], float(d.u_px[g]), float(d.v_px[g]), float(d.angle_deg[g]), self.input_px
+        )
+
+    def __getitem__(self, i: int):
+        g = int(self.indices[i])
+        return _to_tensor(self.image(i)), torch.tensor(int(self.data.score[g] > self.threshold))
+
+
+def scg_patches(data: VPTData, input_px: int, grasps=None) -> PatchDataset:
+    """SCG training patches: label 1 when score > 0.85."""
+    return PatchDataset(data, input_px, SCG_THRESHOLD, grasps)
+
+
+def vision_patches(data: VPTData, input_px: int, grasps=None) -> PatchDataset:
+    """Vision-baseline training patches: label 1 when score > 0.5."""
+    return PatchDataset(data, input_px, VISION_THRESHOLD, grasps)

@@ -1,0 +1,438 @@
+"""The simulated grasp cell: build it with objects, make scenes, run grasp trials.
+
+    from sim import Cell, Grasp
+    from sim.objects import get_object
+    cell = Cell([get_object("box")])
+    scene = cell.new_scene(seed=0)            # place, settle, take the RGB-D image
+    rec = cell.run_trial(scene, Grasp(200, 150, 0), seed=0)
+    rec.tactile_counts, rec.truth
+
+Trials of one cell are stepped together with ``mujoco.batch.Batch`` (``run_trials``); a
+single trial is a batch of one, so both paths give bit-identical results. The reference
+trajectory of each trial is planned in advance (the protocol is open loop, as the paper's
+is) and fed to the batch phase by phase with ``Batch.rollout``; at the end of each phase
+the simulation is read: tactile strip, object poses, contacts, stability checks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import mujoco.batch
+import numpy as np
+
+from sim.camera import CameraConfig, image_angle_to_world_yaw, pixel_to_world
+from sim.errors import SimulationError, UnknownNameError
+from sim.gripper import GripperConfig
+from sim.kinematics import ArmKinematics, top_down_rotation
+from sim.objects.model import ObjectModel
+from sim.placement import sample_placement
+from sim.protocol import ACTIONS, Plan, ProtocolConfig, plan_trial
+from sim.record import DROP_LIFT, DROP_NONE, Grasp, Scene, TrialRecord, Truth
+from sim.scene import CellModel, PhysicsConfig, SceneConfig, build_cell_model, strip_sensor_block
+from sim.tactile import TactileConfig, contact_loads, taxel_counts
+from sim.ur5 import UR5Config
+
+READS = ("lift",) + ACTIONS  # phase whose end is read into tactile rows 0..4
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+@dataclass(frozen=True)
+class StabilityConfig:
+    """Limits beyond which a trial is declared unstable (never a valid sample).
+
+    max_penetration_m: deepest allowed contact penetration [m].
+    max_speed_m_s: fastest allowed object speed at a read [m/s].
+    """
+
+    max_penetration_m: float = 0.005
+    max_speed_m_s: float = 10.0
+
+
+@dataclass(frozen=True)
+class CellConfig:
+    """Everything that defines the cell; saved with every output it produces."""
+
+    gripper: GripperConfig = field(default_factory=GripperConfig)
+    tactile: TactileConfig = field(default_factory=TactileConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    ur5: UR5Config = field(default_factory=UR5Config)
+    protocol: ProtocolConfig = field(default_factory=ProtocolConfig)
+    stability: StabilityConfig = field(default_factory=StabilityConfig)
+    settle_s: float = 1.0
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), sort_keys=True)
+
+
+def _quat_to_mat(q: np.ndarray) -> np.ndarray:
+    m = np.zeros(9)
+    mujoco.mju_quat2Mat(m, q)
+    return m.reshape(3, 3)
+
+
+def _rotation_angle_deg(r: np.ndarray) -> float:
+    c = (np.trace(r) - 1.0) / 2.0
+    return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+
+
+@dataclass
+class _Read:
+    """What one read of one simulation gives (internal)."""
+
+    counts: np.ndarray
+    tcp_pos: np.ndarray
+    tcp_rot: np.ndarray
+    obj_pos: np.ndarray  # (n_obj, 3)
+    obj_rot: np.ndarray  # (n_obj, 3, 3)
+    pad_contact: np.ndarray  # (n_obj, 2) bool: object touches left / right pad
+    problem: str
+
+
+class Cell:
+    """A compiled cell holding ``objects``; see the module docstring."""
+
+    def __init__(self, objects: list[ObjectModel] | tuple[ObjectModel, ...], config: CellConfig = CellConfig()):
+        if not objects:
+            raise ValueError("a cell needs at least one object")
+        self.config = config
+        self.cm: CellModel = build_cell_model(
+            objects, config.gripper, config.tactile, config.camera, config.scene, config.physics, config.ur5
+        )
+        self.model = self.cm.model
+        self.index = self.cm.index
+        self.kin = ArmKinematics(self.model, self.index.arm_qpos_adr, self.index.arm_dof_adr, self.index.tcp_site)
+        self.q_home = self.kin.ik(
+            np.asarray(config.protocol.home_tcp_m), top_down_rotation(0.0),
+            np.array([np.pi, -1.57, 1.57, -1.57, -1.57, 0.0]),
+        )
+        self.control_dt_s = config.physics.timestep_s * config.protocol.control_substeps
+        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self._geom_object = np.full(self.model.ngeom, -1, dtype=int)
+        for k, b in enumerate(self.index.object_bodies):
+            self._geom_object[self.model.geom_bodyid == b] = k
+        pads = self.index.pad_geoms
+        self._pad_side = np.full(self.model.ngeom, -1, dtype=int)
+        self._pad_side[pads[0]] = 0
+        self._pad_side[pads[1]] = 1
+
+    # ------------------------------------------------------------------ control
+    def _ctrl(self, q: np.ndarray, qd: np.ndarray, grip: np.ndarray) -> np.ndarray:
+        """(n, nu) controls from references (n, 6), (n, 6), (n,)."""
+        u = np.zeros((len(q), self.model.nu))
+        u[:, self.index.arm_pos_act] = q
+        u[:, self.index.arm_vel_act] = qd
+        u[:, self.index.grip_act] = grip
+        return u
+
+    def _home_data(self) -> mujoco.MjData:
+        d = mujoco.MjData(self.model)
+        d.qpos[self.index.arm_qpos_adr] = self.q_home
+        d.ctrl[:] = self._ctrl(self.q_home[None], np.zeros((1, 6)), self.config.gripper.grip_targets_m(1, 1.0, closing=False))[0]
+        return d
+
+    # ------------------------------------------------------------------ scenes
+    def object_names(self) -> tuple[str, ...]:
+        return self.index.object_names
+
+    def new_scene(self, seed: int, poses_xyyaw: np.ndarray | None = None) -> Scene:
+        """Place every object (seeded, or at ``poses_xyyaw`` (n, 3): x, y [m], yaw [rad]),
+        let them settle with the arm at home, and take the global RGB-D image."""
+        rng = np.random.default_rng(seed)
+        objs = self.cm.objects
+        if poses_xyyaw is None:
+            poses_xyyaw = sample_placement(
+                objs, self.config.scene.workspace_center_xy_m, self.config.scene.workspace_size_m, rng
+            )
+        poses_xyyaw = np.asarray(poses_xyyaw, dtype=float).reshape(len(objs), 3)
+        d = self._home_data()
+        for k, (obj, (x, y, yaw)) in enumerate(zip(objs, poses_xyyaw)):
+            a = self.index.object_qpos_adr[k]
+            z = obj.extents_m[2] / 2 + 0.002
+            d.qpos[a : a + 3] = [x, y, z]
+            d.qpos[a + 3 : a + 7] = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+        mujoco.mj_forward(self.model, d)
+        n_settle = int(round(self.config.settle_s / self.model.opt.timestep))
+        mujoco.mj_step(self.model, d, n_settle)
+        qv = np.concatenate([d.qvel[a : a + 6] for a in self.index.object_dof_adr])
+        if not np.all(np.isfinite(d.qpos)) or np.max(np.abs(qv)) > 0.05:
+            raise SimulationError(
+                f"scene {seed} did not settle in {self.config.settle_s} s (max object speed "
+                f"{np.max(np.abs(qv)):.3f}); the placement may be unstable"
+            )
+        d.time = 0.0
+        state = np.empty(mujoco.mj_stateSize(self.model, STATE_SPEC))
+        mujoco.mj_getState(self.model, d, state, STATE_SPEC)
+        rgb, depth, mask = self.render_top(d)
+        poses = np.array([np.concatenate([d.xpos[b], d.xquat[b]]) for b in self.index.object_bodies])
+        return Scene(state, rgb, depth, mask, poses, self.index.object_names, int(seed))
+
+    def _renderer(self, height: int, width: int) -> mujoco.Renderer:
+        key = (height, width)
+        if key not in self._renderers:
+            self._renderers[key] = mujoco.Renderer(self.model, height, width)
+        return self._renderers[key]
+
+    def render_top(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """RGB (H, W, 3) uint8, depth (H, W) float32 [m], object mask (H, W) uint8."""
+        cam = self.config.camera
+        r = self._renderer(cam.height_px, cam.width_px)
+        r.update_scene(d, camera=self.index.camera)
+        rgb = r.render().copy()
+        r.enable_depth_rendering()
+        r.update_scene(d, camera=self.index.camera)
+        depth = r.render().astype(np.float32).copy()
+        r.disable_depth_rendering()
+        r.enable_segmentation_rendering()
+        r.update_scene(d, camera=self.index.camera)
+        seg = r.render()[..., 0].copy()
+        r.disable_segmentation_rendering()
+        mask = np.zeros(seg.shape, dtype=np.uint8)
+        hit = seg >= 0
+        objk = np.full(seg.shape, -1)
+        objk[hit] = self._geom_object[seg[hit]]
+        mask[objk >= 0] = objk[objk >= 0] + 1
+        return rgb, depth, mask
+
+    def render_side(self, d: mujoco.MjData, height: int = 360, width: int = 480) -> np.ndarray:
+        r = self._renderer(height, width)
+        r.update_scene(d, camera=self.index.side_camera)
+        return r.render().copy()
+
+    # ------------------------------------------------------------------ grasps
+    def grasp_pose(self, scene: Scene, grasp: Grasp) -> tuple[np.ndarray, float]:
+        """TCP target position (3,) [m] and yaw [rad] for a grasp in the scene's image.
+
+        x, y: the pixel deprojected with its depth (median of the 3 x 3 neighbourhood). z:
+        ``grasp_depth_m`` below the surface seen there, but never lower than leaving the
+        fingertips ``fingertip_clearance_m`` above the table.
+        """
+        cam, proto = self.config.camera, self.config.protocol
+        grasp.validate(cam.width_px, cam.height_px)
+        u, v = int(round(grasp.u_px)), int(round(grasp.v_px))
+        patch = scene.depth[max(0, v - 1) : v + 2, max(0, u - 1) : u + 2]
+        depth = float(np.median(patch))
+        p = pixel_to_world(cam, grasp.u_px, grasp.v_px, depth, 0.0)
+        z_min = self.config.gripper.pad_length_m / 2 + proto.fingertip_clearance_m
+        z = max(p[2] - proto.grasp_depth_m, z_min)
+        return np.array([p[0], p[1], z]), image_angle_to_world_yaw(grasp.angle_deg)
+
+    def plan(self, scene: Scene, grasp: Grasp) -> tuple[Plan, np.ndarray]:
+        pos, yaw = self.grasp_pose(scene, grasp)
+        plan = plan_trial(self.kin, self.q_home, pos, yaw, self.config.protocol, self.config.gripper, self.control_dt_s)
+        rot = top_down_rotation(yaw)
+        q = np.zeros(4)
+        mujoco.mju_mat2Quat(q, rot.flatten())
+        return plan, np.concatenate([pos, q])
+
+    # ------------------------------------------------------------------ reading
+    def _read(self, d: mujoco.MjData, rng: np.random.Generator) -> _Read:
+        m, ix = self.model, self.index
+        mujoco.mj_forward(m, d)
+        tcp_pos = d.site_xpos[ix.tcp_site].copy()
+        tcp_rot = d.site_xmat[ix.tcp_site].reshape(3, 3).copy()
+        block = strip_sensor_block(ix, d.sensordata)
+        load, s = contact_loads(block, tcp_pos, tcp_rot[:, 2])
+        counts = taxel_counts(load, s, self.config.tactile, rng if self.config.tactile.noise_n > 0 else None)
+        n_obj = len(ix.object_bodies)
+        pad_contact = np.zeros((n_obj, 2), dtype=bool)
+        problem = ""
+        ncon = d.ncon
+        if ncon:
+            geoms = d.contact.geom[:ncon]
+            for g1, g2 in geoms:
+                for a, b in ((g1, g2), (g2, g1)):
+                    if self._pad_side[a] >= 0 and self._geom_object[b] >= 0:
+                        pad_contact[self._geom_object[b], self._pad_side[a]] = True
+            depth = -float(np.min(d.contact.dist[:ncon]))
+            if depth > self.config.stability.max_penetration_m:
+                problem = f"contact penetration {depth * 1e3:.1f} mm exceeds {self.config.stability.max_penetration_m * 1e3:.1f} mm"
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            problem = "non-finite state (NaN or inf) in the simulation"
+        else:
+            speeds = [np.linalg.norm(d.qvel[a : a + 3]) for a in ix.object_dof_adr]
+            if max(speeds) > self.config.stability.max_speed_m_s:
+                problem = f"object speed {max(speeds):.1f} m/s exceeds {self.config.stability.max_speed_m_s:g} m/s"
+        obj_pos = d.xpos[ix.object_bodies].copy()
+        obj_rot = d.xmat[ix.object_bodies].reshape(-1, 3, 3).copy()
+        return _Read(counts, tcp_pos, tcp_rot, obj_pos, obj_rot, pad_contact, problem)
+
+    # ------------------------------------------------------------------ trials
+    def run_trial(self, scene: Scene, grasp: Grasp, seed: int = 0, video=None) -> TrialRecord:
+        """Run one grasp trial from ``scene``; ``video``: optional callable(frame) at 30 fps."""
+        return self.run_trials([scene], [grasp], [seed], video=video)[0]
+
+    def run_trials(
+        self,
+        scenes: list[Scene],
+        grasps: list[Grasp],
+        seeds: list[int],
+        nthread: int = 1,
+        video=None,
+    ) -> list[TrialRecord]:
+        """Run trials together in one ``mujoco.batch.Batch``; one record per grasp.
+
+        scenes[i] is the scene trial i starts from (the same Scene may repeat). Results do
+        not depend on how trials are grouped into batches or on ``nthread``.
+        """
+        if not (len(scenes) == len(grasps) == len(seeds)):
+            raise ValueError("scenes, grasps and seeds must have the same length")
+        t_wall = time.perf_counter()
+        n = len(grasps)
+        plans: list[Plan | None] = []
+        poses, reasons = [], []
+        for sc, g in zip(scenes, grasps):
+            try:
+                plan, pose = self.plan(sc, g)
+                plans.append(plan)
+                poses.append(pose)
+                reasons.append("")
+            except SimulationError as exc:
+                plans.append(None)
+                poses.append(np.full(7, np.nan))
+                reasons.append(f"planning failed: {exc}")
+        ok = [i for i in range(n) if plans[i] is not None]
+        records: list[TrialRecord | None] = [None] * n
+        for i in range(n):
+            if plans[i] is None:
+                records[i] = self._invalid_record(grasps[i], poses[i], seeds[i], scenes[i], reasons[i])
+        if ok:
+            results = self._simulate([scenes[i] for i in ok], [plans[i] for i in ok],
+                                     [seeds[i] for i in ok], nthread, video)
+            wall = (time.perf_counter() - t_wall) / max(1, len(ok))
+            for j, i in enumerate(ok):
+                records[i] = self._record(grasps[i], poses[i], seeds[i], scenes[i], results[j], wall)
+        return records  # type: ignore[return-value]
+
+    def _simulate(self, scenes, plans, seeds, nthread, video):
+        m, sub = self.model, self.config.protocol.control_substeps
+        nsim = len(plans)
+        lengths = {len(p.q) for p in plans}
+        if len(lengths) != 1:
+            raise SimulationError("all trials of a batch must have the same protocol length")
+        batch = mujoco.batch.Batch(m, nsim=nsim, nthread=nthread)
+        for i, sc in enumerate(scenes):
+            batch.state[i] = sc.state
+        ctrl = np.stack([np.repeat(self._ctrl(p.q, p.qd, p.grip), sub, axis=0) for p in plans])
+        rngs = [np.random.default_rng(s) for s in seeds]
+        data = mujoco.MjData(m)
+        p0 = plans[0]
+        # phase boundaries in physics steps: the reads, the closing, the start of the hold
+        marks = {"hold_start": p0.hold_start, "close": p0.events["close"]}
+        marks.update({r: p0.events[r] for r in READS})
+        order = sorted(marks.items(), key=lambda kv: kv[1])
+        reads: dict[str, list[_Read]] = {}
+        problems = [""] * nsim
+        start = 0
+        frame_steps = max(1, int(round(1 / 30 / m.opt.timestep))) if video else None
+        for name, end_ctrl in order:
+            end = end_ctrl * sub
+            if video is not None:
+                k = start
+                while k < end:
+                    step = min(frame_steps, end - k)
+                    batch.rollout(step, control=ctrl[:, k : k + step], record=(mujoco.mjtState.mjSTATE_TIME,))
+                    batch.get_data(0, data)
+                    mujoco.mj_forward(m, data)
+                    video(self.render_side(data))
+                    k += step
+            elif end > start:
+                batch.rollout(end - start, control=ctrl[:, start:end], record=(mujoco.mjtState.mjSTATE_TIME,))
+            start = end
+            warn = np.asarray(batch.warning)
+            reads[name] = []
+            for i in range(nsim):
+                batch.get_data(i, data)
+                rd = self._read(data, rngs[i])
+                w = warn[i].reshape(-1, 2)[:, 0] if warn.ndim > 1 else np.zeros(1)
+                if np.any(w > 0) and not problems[i]:
+                    names = [mujoco.mjtWarning(k).name for k in np.nonzero(w)[0]]
+                    problems[i] = f"MuJoCo warning {', '.join(names)} during {name}"
+                if rd.problem and not problems[i]:
+                    problems[i] = f"{rd.problem} during {name}"
+                reads[name].append(rd)
+        n_steps = start
+        return [
+            {"reads": {k: v[i] for k, v in reads.items()}, "problem": problems[i], "n_steps": n_steps}
+            for i in range(nsim)
+        ]
+
+    def _truth(self, scene: Scene, reads: dict[str, _Read]) -> tuple[Truth, np.ndarray]:
+        close = reads["close"]
+        both = close.pad_contact.all(axis=1)
+        k = -1
+        if both.any():
+            # among objects touching both pads, the one nearest the TCP
+            cand = np.nonzero(both)[0]
+            dist = np.linalg.norm(close.obj_pos[cand] - close.tcp_pos, axis=1)
+            k = int(cand[np.argmin(dist)])
+        rows = [reads[r] for r in READS]
+        counts = np.stack([r.counts for r in rows]).astype(np.int32)
+        nan4 = np.full(4, np.nan)
+        if k < 0:
+            truth = Truth(False, "", DROP_NONE, nan4, nan4.copy(), float("nan"), np.zeros(5, bool))
+            return truth, counts
+        held = np.array([r.pad_contact[k].any() for r in rows])
+        z0 = scene.object_poses[k, 2]
+        lift = self.config.protocol.lift_height_m
+        lifted = bool(held[0] and rows[0].obj_pos[k, 2] - z0 > 0.5 * lift)
+
+        def rel(rd: _Read) -> tuple[np.ndarray, np.ndarray]:
+            r_rel = rd.tcp_rot.T @ rd.obj_rot[k]
+            p_rel = rd.tcp_rot.T @ (rd.obj_pos[k] - rd.tcp_pos)
+            return r_rel, p_rel
+
+        def slide_of(rd: _Read, ref: _Read) -> float:
+            # the material point that was under the TCP at ``ref``
+            r0, p0 = rel(ref)
+            local = r0.T @ (-p0)
+            r1, p1 = rel(rd)
+            return float(np.linalg.norm(p1 + r1 @ local))
+
+        rot, slide = nan4.copy(), nan4.copy()
+        drop = DROP_NONE
+        creep = float("nan")
+        if not lifted:
+            drop = DROP_LIFT
+        else:
+            r0, _ = rel(rows[0])
+            for a in range(4):
+                if not held[a + 1]:
+                    drop = a + 1
+                    break
+                r1, _ = rel(rows[a + 1])
+                rot[a] = _rotation_angle_deg(r1 @ r0.T)
+                slide[a] = 1e3 * slide_of(rows[a + 1], rows[0])
+            hold_s = self.config.protocol.hold_s
+            if hold_s > 0:
+                creep = 1e3 * slide_of(rows[0], reads["hold_start"]) / hold_s
+        name = self.index.object_names[k]
+        return Truth(lifted, name, drop, rot, slide, creep, held), counts
+
+    def _record(self, grasp, pose, seed, scene, res, wall) -> TrialRecord:
+        truth, counts = self._truth(scene, res["reads"])
+        problem = res["problem"]
+        return TrialRecord(
+            grasp=grasp, pose_world=pose, tactile_counts=counts, truth=truth,
+            valid=not problem, invalid_reason=problem, seed=int(seed), scene_seed=scene.seed,
+            sim_time_s=res["n_steps"] * self.model.opt.timestep, wall_time_s=wall,
+            n_steps=res["n_steps"], rgb=scene.rgb, depth=scene.depth,
+        )
+
+    def _invalid_record(self, grasp, pose, seed, scene, reason) -> TrialRecord:
+        nan4 = np.full(4, np.nan)
+        truth = Truth(False, "", DROP_NONE, nan4, nan4.copy(), float("nan"), np.zeros(5, bool))
+        return TrialRecord(
+            grasp=grasp, pose_world=pose, tactile_counts=np.zeros((5, 5), np.int32), truth=truth,
+            valid=False, invalid_reason=reason, seed=int(seed), scene_seed=scene.seed,
+            sim_time_s=0.0, wall_time_s=0.0, n_steps=0, rgb=scene.rgb, depth=scene.depth,
+        )

@@ -1,0 +1,192 @@
+"""Convex decomposition of non-convex meshes with CoACD, cached on disk.
+
+MuJoCo collides a mesh geom as its convex hull, so a bottle neck or a screw head must be
+split into convex pieces. CoACD (``coacd.run_coacd``) does that; it takes about a second per
+object, so results are cached under ``$BAYESGRASP_CACHE_DIR`` (default
+``~/.cache/bayesgrasp/hulls``), one ``.npz`` per key. The key hashes the mesh content
+(vertex and face bytes), the CoACD parameters, the CoACD version and this file's format
+version, so any change to any of them recomputes instead of reusing a stale file. Files are
+written to a temporary name and renamed, so a crashed or concurrent writer never leaves a
+half-written file under a valid key.
+
+Hull vertices are returned in the mesh's own frame and units (the library passes metres).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+import warnings
+from dataclasses import asdict, dataclass
+from importlib.metadata import version as _pkg_version
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+import trimesh
+from scipy.spatial import ConvexHull, QhullError
+
+from sim.objects.model import CollisionShape
+
+CACHE_ENV = "BAYESGRASP_CACHE_DIR"
+DEFAULT_CACHE_DIR = Path("~/.cache/bayesgrasp/hulls")
+FORMAT_VERSION = 1  # bump when the stored arrays or their post-processing change
+
+#: Hulls thinner than this volume [m^3] (1e-3 mm^3) are CoACD slivers and are dropped.
+MIN_HULL_VOLUME_M3 = 1e-12
+
+
+@dataclass(frozen=True)
+class CoacdParams:
+    """CoACD settings; every field enters the cache key.
+
+    threshold: concavity limit relative to the mesh's bounding-box diagonal (0.05 on a
+    130 mm object allows about 6.5 mm of concavity per piece: thread ridges and fillets
+    vanish, bottle necks and screw heads get their own hulls). max_convex_hull caps the
+    number of pieces (CoACD merges down to it) to keep contact detection cheap. The MCTS
+    settings are CoACD's defaults; ``seed`` fixes its random search.
+    """
+
+    threshold: float = 0.05
+    max_convex_hull: int = 12
+    preprocess_mode: str = "auto"
+    preprocess_resolution: int = 50
+    resolution: int = 2000
+    mcts_nodes: int = 20
+    mcts_iterations: int = 150
+    mcts_max_depth: int = 3
+    max_ch_vertex: int = 256
+    seed: int = 0
+
+
+DEFAULT_PARAMS = CoacdParams()
+
+#: A decomposition backend: (vertices (n, 3), faces (m, 3), params) -> [(verts, faces), ...].
+Runner = Callable[[np.ndarray, np.ndarray, CoacdParams], list[tuple[np.ndarray, np.ndarray]]]
+
+
+@dataclass(frozen=True)
+class Decomposition:
+    """Convex pieces of a mesh: ``hulls`` are (n_i, 3) arrays of hull vertices.
+
+    ``from_cache`` says whether they were read from ``path`` instead of computed.
+    """
+
+    hulls: tuple[np.ndarray, ...]
+    key: str
+    path: Path
+    from_cache: bool
+
+
+def coacd_version() -> str:
+    """Installed CoACD version (part of the cache key)."""
+    return _pkg_version("coacd")
+
+
+def cache_dir() -> Path:
+    """The hull cache directory: ``$BAYESGRASP_CACHE_DIR`` or ``~/.cache/bayesgrasp/hulls``."""
+    env = os.environ.get(CACHE_ENV)
+    return Path(env).expanduser() if env else DEFAULT_CACHE_DIR.expanduser()
+
+
+def cache_key(mesh: trimesh.Trimesh, params: CoacdParams = DEFAULT_PARAMS) -> str:
+    """SHA-256 over the mesh bytes, the parameters, the CoACD version and the format version."""
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(mesh.vertices, dtype="<f8").tobytes())
+    h.update(np.ascontiguousarray(mesh.faces, dtype="<i8").tobytes())
+    meta = {"params": asdict(params), "coacd": coacd_version(), "format": FORMAT_VERSION}
+    h.update(json.dumps(meta, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def run_coacd(
+    vertices: np.ndarray, faces: np.ndarray, params: CoacdParams
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Run CoACD once (no cache): the default :data:`Runner`."""
+    import coacd
+
+    coacd.set_log_level("error")
+    mesh = coacd.Mesh(np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64))
+    parts = coacd.run_coacd(mesh, **asdict(params))
+    return [(np.asarray(v, dtype=float), np.asarray(f)) for v, f in parts]
+
+
+def hull_vertices(points: np.ndarray) -> np.ndarray | None:
+    """Vertices (k, 3) of the convex hull of ``points`` in qhull's order, or None if degenerate."""
+    pts = np.asarray(points, dtype=float)
+    if len(pts) < 4:
+        return None
+    try:
+        hull = ConvexHull(pts)
+    except QhullError:
+        return None
+    if hull.volume < MIN_HULL_VOLUME_M3:
+        return None
+    return np.ascontiguousarray(pts[np.sort(hull.vertices)])
+
+
+def convex_decomposition(
+    mesh: trimesh.Trimesh,
+    params: CoacdParams = DEFAULT_PARAMS,
+    directory: Path | str | None = None,
+    runner: Runner = run_coacd,
+) -> Decomposition:
+    """Convex pieces of ``mesh``, read from the cache or computed with ``runner`` and stored.
+
+    directory: cache directory, default :func:`cache_dir`. runner: the decomposition
+    backend (default :func:`run_coacd`); it is only called on a cache miss.
+    """
+    key = cache_key(mesh, params)
+    folder = Path(directory).expanduser() if directory is not None else cache_dir()
+    path = folder / f"{key}.npz"
+    if path.is_file():
+        try:
+            with np.load(path) as data:
+                n = int(data["n_hulls"])
+                hulls = tuple(np.ascontiguousarray(data[f"hull_{i}"]) for i in range(n))
+            return Decomposition(hulls, key, path, from_cache=True)
+        except (OSError, ValueError, KeyError) as err:  # corrupt file: recompute and replace
+            warnings.warn(f"ignoring unreadable hull cache file {path}: {err}", stacklevel=2)
+
+    pieces = runner(np.asarray(mesh.vertices), np.asarray(mesh.faces), params)
+    hulls = tuple(v for v in (hull_vertices(p) for p, _ in pieces) if v is not None)
+    if not hulls:  # CoACD gave only slivers: fall back to the mesh's own hull
+        whole = hull_vertices(np.asarray(mesh.vertices))
+        if whole is None:
+            raise ValueError("convex_decomposition: mesh has no volume")
+        hulls = (whole,)
+    _write_atomic(path, hulls, key)
+    return Decomposition(hulls, key, path, from_cache=False)
+
+
+def _write_atomic(path: Path, hulls: tuple[np.ndarray, ...], key: str) -> None:
+    """Save ``hulls`` to ``path`` through a temporary file in the same folder and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {f"hull_{i}": h for i, h in enumerate(hulls)}
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{key[:16]}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, n_hulls=np.int64(len(hulls)), key=np.array(key), **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def mesh_shapes(
+    mesh: trimesh.Trimesh,
+    params: CoacdParams = DEFAULT_PARAMS,
+    directory: Path | str | None = None,
+) -> tuple[CollisionShape, ...]:
+    """Collision shapes for one watertight mesh: its own hull if convex, else CoACD pieces."""
+    if mesh.is_convex:
+        verts = hull_vertices(np.asarray(mesh.vertices))
+        if verts is None:
+            raise ValueError("mesh_shapes: mesh has no volume")
+        return (CollisionShape("mesh", vertices=verts),)
+    dec = convex_decomposition(mesh, params, directory)
+    return tuple(CollisionShape("mesh", vertices=h) for h in dec.hulls)

@@ -1,0 +1,262 @@
+"""Compose the grasp cell into one MuJoCo model: table, UR5, gripper, strip, camera, objects.
+
+This is the only module that knows how the model is put together. Everyone else receives
+the compiled ``MjModel`` and a :class:`CellIndex` of the ids and addresses they need.
+
+World frame: the table top is the plane z = 0, the robot base stands on it at the origin,
+the 400 x 300 mm workspace is centred at (0.5, 0) m, its 400 mm side along y.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from sim.camera import CameraConfig, add_camera
+from sim.gripper import GripperConfig, add_gripper, pad_name
+from sim.objects.model import ObjectModel
+from sim.tactile import MAX_CONTACTS, SENSOR_NAME, VALUES_PER_CONTACT, TactileConfig, add_strip_sensor
+from sim.ur5 import JOINT_NAMES, UR5Config, add_ur5, add_ur5_actuators
+
+OBJECT_PREFIX = "obj"
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """Solver options. facts.md: elliptic cones, impratio about 10 and the Newton solver are
+    the maintainers' fix for unstable grasps.
+
+    Integrator: semi-implicit Euler, not implicitfast. The implicit integrators fold the
+    servos' velocity damping into the velocity update after the constraint solver has run,
+    so a grasped object lags the wrist like a viscous coupling (we measured an 18 deg
+    rotation in the grip during the wrist shake with Menagerie's gains, 0.001 deg with
+    Euler). With Euler the damping is explicit, which is stable while timestep * kd / inertia
+    < 2 on every joint (wrist 3, the lightest: 0.002 * 60 / 0.10 = 1.2).
+    """
+
+    timestep_s: float = 0.002
+    impratio: float = 10.0
+    iterations: int = 50
+    ls_iterations: int = 20
+    noslip_iterations: int = 0
+    tolerance: float = 1e-8
+
+    def __post_init__(self) -> None:
+        if not 1e-4 <= self.timestep_s <= 0.005:
+            raise ValueError(f"timestep_s must be in [1e-4, 5e-3] s, got {self.timestep_s}")
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """Table and workspace layout [m]."""
+
+    workspace_center_xy_m: tuple[float, float] = (0.5, 0.0)
+    workspace_size_m: tuple[float, float] = (0.300, 0.400)  # along world x, y
+    table_friction: tuple[float, float, float] = (0.5, 0.005, 0.0001)
+    table_rgba: tuple[float, float, float, float] = (0.78, 0.74, 0.66, 1.0)
+
+
+@dataclass(frozen=True)
+class CellIndex:
+    """Ids and addresses in the compiled model (resolved once after compiling)."""
+
+    arm_qpos_adr: np.ndarray  # (6,)
+    arm_dof_adr: np.ndarray  # (6,)
+    arm_pos_act: np.ndarray  # (6,) actuator ids of the position servos
+    arm_vel_act: np.ndarray  # (6,) actuator ids of the velocity servos
+    grip_act: int
+    finger_qpos_adr: np.ndarray  # (2,) left, right
+    tcp_site: int
+    pad_face_sites: np.ndarray  # (2,) left, right
+    object_bodies: np.ndarray  # (n_obj,)
+    object_qpos_adr: np.ndarray  # (n_obj,) start of each freejoint's 7 qpos
+    object_dof_adr: np.ndarray  # (n_obj,) start of each freejoint's 6 dofs
+    object_names: tuple[str, ...]
+    pad_geoms: np.ndarray  # (2,) left, right
+    gripper_bodies: np.ndarray  # bodies of the gripper (housing, fingers)
+    strip_sensor_adr: int  # sensordata address of the pad contact sensor
+    camera: int
+    side_camera: int
+
+
+@dataclass(frozen=True)
+class CellModel:
+    """A compiled cell and what produced it."""
+
+    model: mujoco.MjModel
+    index: CellIndex
+    objects: tuple[ObjectModel, ...]
+    gripper: GripperConfig
+    tactile: TactileConfig
+    camera: CameraConfig
+    scene: SceneConfig
+    physics: PhysicsConfig
+    ur5: UR5Config = field(default_factory=UR5Config)
+
+
+def _add_object(spec: mujoco.MjSpec, obj: ObjectModel, i: int) -> None:
+    name = f"{OBJECT_PREFIX}{i}"
+    # parked off the table until the scene is placed
+    body = spec.worldbody.add_body(name=name, pos=[2.0 + 0.5 * i, 2.0, 0.5])
+    body.add_freejoint(name=f"{name}_free")
+    body.explicitinertial = True
+    body.mass = obj.mass_kg
+    body.ipos = np.asarray(obj.com_m, dtype=float).tolist()
+    evals, evecs = np.linalg.eigh(np.asarray(obj.inertia_kgm2, dtype=float))
+    if np.linalg.det(evecs) < 0:
+        evecs[:, 0] *= -1
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, evecs.flatten())
+    body.iquat = q.tolist()
+    body.inertia = evals.tolist()
+    visible_collision = not obj.visual
+    for j, shape in enumerate(obj.collision):
+        kw = dict(
+            name=f"{name}_col{j}", pos=list(shape.pos), quat=list(shape.quat),
+            friction=list(obj.friction), condim=4, mass=0.0,
+            group=0 if visible_collision else 3, rgba=[0.6, 0.6, 0.6, 1],
+        )
+        if shape.kind == "mesh":
+            mesh_name = f"{name}_hull{j}"
+            spec.add_mesh(name=mesh_name, uservert=np.asarray(shape.vertices, dtype=np.float32).flatten().tolist())
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh_name, **kw)
+        else:
+            gtype = {
+                "box": mujoco.mjtGeom.mjGEOM_BOX,
+                "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+                "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+                "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+            }[shape.kind]
+            size = list(shape.size) + [0.0] * (3 - len(shape.size))
+            body.add_geom(type=gtype, size=size, **kw)
+    for j, part in enumerate(obj.visual):
+        mesh_name = f"{name}_vis{j}"
+        m = spec.add_mesh(
+            name=mesh_name,
+            uservert=np.asarray(part.mesh.vertices, dtype=np.float32).flatten().tolist(),
+            userface=np.asarray(part.mesh.faces, dtype=np.int32).flatten().tolist(),
+        )
+        m.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+        body.add_geom(
+            name=f"{name}_vis{j}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh_name,
+            contype=0, conaffinity=0, group=0, mass=0.0, rgba=list(part.rgba),
+        )
+
+
+def _add_pad_pairs(spec: mujoco.MjSpec, objects: tuple[ObjectModel, ...], gripper: GripperConfig) -> None:
+    """Explicit contact pairs pad x (each object collision geom, table).
+
+    MuJoCo's dynamic contacts would mix the two geoms' friction by taking the larger, so a
+    steel bar would grip as well as cardboard; a pair states the coefficient directly:
+    sliding = the object's surface against rubber (``ObjectModel.friction[0]``), torsional
+    and rolling from the pad (``GripperConfig.pad_friction``), and the pad's condim,
+    solref, solimp and margin.
+    """
+    _, torsional, rolling = gripper.pad_friction
+    for side in ("left", "right"):
+        pad = pad_name(side)
+        targets = [("table", gripper.pad_friction[0])]
+        for i, obj in enumerate(objects):
+            targets += [(f"{OBJECT_PREFIX}{i}_col{j}", obj.friction[0]) for j in range(len(obj.collision))]
+        for geom, mu in targets:
+            spec.add_pair(
+                geomname1=pad, geomname2=geom, condim=4,
+                friction=[mu, mu, torsional, rolling, rolling],
+                solref=list(gripper.pad_solref), solimp=list(gripper.pad_solimp),
+                margin=gripper.pad_margin_m,
+            )
+
+
+def build_cell_model(
+    objects: tuple[ObjectModel, ...] | list[ObjectModel],
+    gripper: GripperConfig = GripperConfig(),
+    tactile: TactileConfig = TactileConfig(),
+    camera: CameraConfig = CameraConfig(),
+    scene: SceneConfig = SceneConfig(),
+    physics: PhysicsConfig = PhysicsConfig(),
+    ur5: UR5Config = UR5Config(),
+) -> CellModel:
+    """Compose and compile the cell with ``objects`` (parked off the table until placed)."""
+    objects = tuple(objects)
+    if camera.center_xy_m != scene.workspace_center_xy_m:
+        raise ValueError("the camera must look at the workspace centre")
+    spec = mujoco.MjSpec()
+    spec.modelname = "bayesgrasp_cell"
+    spec.compiler.degree = False  # joint ranges and angles below are in radians
+    opt = spec.option
+    opt.timestep = physics.timestep_s
+    opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    opt.impratio = physics.impratio
+    opt.iterations = physics.iterations
+    opt.ls_iterations = physics.ls_iterations
+    opt.noslip_iterations = physics.noslip_iterations
+    opt.tolerance = physics.tolerance
+    spec.visual.global_.offwidth = max(640, camera.width_px)
+    spec.visual.global_.offheight = max(480, camera.height_px)
+    spec.visual.quality.shadowsize = 2048
+    spec.stat.extent = 1.0
+    spec.stat.center = [0.4, 0.0, 0.3]
+
+    wb = spec.worldbody
+    wb.add_geom(
+        name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.55, 0.60, 0.02],
+        pos=[0.35, 0.0, -0.02], friction=list(scene.table_friction), rgba=list(scene.table_rgba),
+    )
+    wb.add_light(name="key", pos=[0.6, 0.3, 1.6], dir=[-0.1, -0.2, -1.0],
+                 diffuse=[0.45, 0.45, 0.45], specular=[0.1, 0.1, 0.1], castshadow=True)
+    wb.add_light(name="fill", pos=[0.2, -0.5, 1.4], dir=[0.2, 0.3, -1.0], diffuse=[0.15, 0.15, 0.15],
+                 specular=[0, 0, 0], castshadow=False)
+    spec.visual.headlight.ambient = [0.2, 0.2, 0.2]
+    spec.visual.headlight.diffuse = [0.1, 0.1, 0.1]
+    add_camera(spec, camera, table_top_z_m=0.0)
+    side = wb.add_camera(name="side", pos=[0.5, -0.95, 0.45], fovy=45.0)
+    side.alt.type = mujoco.mjtOrientation.mjORIENTATION_XYAXES
+    side.alt.xyaxes = [1, 0, 0, 0, 0.35, 0.94]
+
+    flange = add_ur5(spec, wb, ur5)
+    add_ur5_actuators(spec, ur5)
+    add_gripper(spec, flange, gripper)
+    add_strip_sensor(spec, tactile)
+    for i, obj in enumerate(objects):
+        _add_object(spec, obj, i)
+    _add_pad_pairs(spec, objects, gripper)
+
+    model = spec.compile()
+    index = _resolve(model, len(objects), tuple(o.name for o in objects))
+    return CellModel(model, index, objects, gripper, tactile, camera, scene, physics, ur5)
+
+
+def _resolve(model: mujoco.MjModel, n_obj: int, names: tuple[str, ...]) -> CellIndex:
+    jid = [model.joint(j).id for j in JOINT_NAMES]
+    obj_bodies = np.array([model.body(f"{OBJECT_PREFIX}{i}").id for i in range(n_obj)], dtype=int)
+    obj_joints = [model.joint(f"{OBJECT_PREFIX}{i}_free").id for i in range(n_obj)]
+    return CellIndex(
+        arm_qpos_adr=model.jnt_qposadr[jid].copy(),
+        arm_dof_adr=model.jnt_dofadr[jid].copy(),
+        arm_pos_act=np.array([model.actuator(f"{j}_pos").id for j in JOINT_NAMES]),
+        arm_vel_act=np.array([model.actuator(f"{j}_vel").id for j in JOINT_NAMES]),
+        grip_act=model.actuator("grip").id,
+        finger_qpos_adr=np.array([model.jnt_qposadr[model.joint(f"{s}_finger_slide").id] for s in ("left", "right")]),
+        tcp_site=model.site("tcp").id,
+        pad_face_sites=np.array([model.site(f"{s}_pad_face").id for s in ("left", "right")]),
+        object_bodies=obj_bodies,
+        object_qpos_adr=np.array([model.jnt_qposadr[j] for j in obj_joints], dtype=int),
+        object_dof_adr=np.array([model.jnt_dofadr[j] for j in obj_joints], dtype=int),
+        object_names=names,
+        pad_geoms=np.array([model.geom(pad_name(s)).id for s in ("left", "right")]),
+        gripper_bodies=np.array([model.body(b).id for b in ("gripper", "left_finger", "right_finger")]),
+        strip_sensor_adr=int(model.sensor_adr[model.sensor(SENSOR_NAME).id]),
+        camera=model.camera("top").id,
+        side_camera=model.camera("side").id,
+    )
+
+
+def strip_sensor_block(index: CellIndex, sensordata: np.ndarray) -> np.ndarray:
+    """(..., MAX_CONTACTS, 7) view of the pad sensor's values in sensordata (..., nsensordata)."""
+    a = index.strip_sensor_adr
+    n = MAX_CONTACTS * VALUES_PER_CONTACT
+    return sensordata[..., a : a + n].reshape(*sensordata.shape[:-1], MAX_CONTACTS, VALUES_PER_CONTACT)

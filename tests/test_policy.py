@@ -1,0 +1,94 @@
+"""The two-phase policy (bayesgrasp.policy): always a grasp inside the image, fallbacks reported."""
+
+import numpy as np
+import pytest
+import torch
+
+from bayesgrasp import networks, patches, policy, vpt
+from bayesgrasp import windows as W
+from sim.errors import InputError, UnknownNameError
+
+torch.set_num_threads(1)
+
+
+def _net(kind, seed=0):
+    torch.manual_seed(seed)
+    return networks.build_network(kind, "compact", pretrained=False)[0].eval()
+
+
+def _force(net, p_positive):
+    """Make ``net`` answer P(label 1) = p_positive for every input (zero head weights, set bias)."""
+    head = [m for m in net.modules() if isinstance(m, torch.nn.Linear)][-1]
+    with torch.no_grad():
+        head.weight.zero_()
+        head.bias.copy_(torch.tensor([0.0, float(np.log(p_positive / (1 - p_positive)))]))
+    return net
+
+
+def _images(rng):
+    yield np.zeros((300, 400, 3), np.uint8)
+    yield np.full((300, 400, 3), 255, np.uint8)
+    for _ in range(4):
+        yield rng.integers(0, 256, size=(300, 400, 3), dtype=np.uint8)
+    for s in range(4):
+        yield np.array(vpt.synthetic_bar_data(rng, n_scenes=1, grasps_per_scene=0).rgb[0])
+
+
+@pytest.mark.parametrize("config_kind", ["scg", "vision"])
+def test_always_a_grasp_inside_the_image(config_kind):
+    pol = policy.TwoPhasePolicy(_net("gre"), _net(config_kind, 1))
+    assert pol.name == ("bayesian" if config_kind == "scg" else "vision_based")
+    rng = np.random.default_rng(0)
+    for img in _images(np.random.default_rng(1)):
+        d = pol(img, rng)
+        assert 0 <= d.u_px <= 399 and 0 <= d.v_px <= 299 and 0 <= d.angle_deg < 180
+        assert 0 <= d.window_index < 20 and 0 <= d.config_index < 54
+        assert d.window_probs.shape == (20,) and d.config_probs.shape == (54,)
+        cand = patches.window_candidates(tuple(W.window_origins()[d.window_index]))
+        assert tuple(cand[d.config_index]) == d.grasp
+        assert d.config_prob == d.config_probs.max()
+
+
+def test_no_positive_window_falls_back_to_the_most_confident():
+    gre = _net("gre")
+    pol = policy.TwoPhasePolicy(gre, _net("scg", 1))
+    img = np.random.default_rng(2).integers(0, 256, size=(300, 400, 3), dtype=np.uint8)
+    p = gre.predict_proba(W.resize_windows(W.crop_windows(img, W.window_origins()), 64))
+    if (p > 0.5).any():  # make the untrained GRE negative everywhere, keeping its ranking
+        head = [m for m in gre.modules() if isinstance(m, torch.nn.Linear)][-1]
+        with torch.no_grad():
+            head.bias[1] -= 50.0
+    d = pol(img, np.random.default_rng(0))
+    assert d.window_index == int(np.argmax(d.window_probs)) and d.window_prob <= 0.5
+    assert any("fell back to the most confident window" in n for n in d.notes)
+
+
+def test_random_selection_among_positive_windows_uses_the_generator():
+    pol = policy.TwoPhasePolicy(_force(_net("gre"), 0.9), _net("scg", 1))
+    img = np.zeros((300, 400, 3), np.uint8)
+    picks = {pol(img, np.random.default_rng(s)).window_index for s in range(12)}
+    assert len(picks) > 4  # all 20 windows are positive: the draw varies with the seed
+    assert pol(img, np.random.default_rng(7)).window_index == pol(img, np.random.default_rng(7)).window_index
+    confident = policy.TwoPhasePolicy(_net("gre"), _net("scg", 1), select="most_confident")
+    img = np.random.default_rng(3).integers(0, 256, size=(300, 400, 3), dtype=np.uint8)
+    d1, d2 = confident(img, np.random.default_rng(0)), confident(img, np.random.default_rng(99))
+    assert d1.window_index == d2.window_index == int(np.argmax(d1.window_probs))
+
+
+def test_no_positive_configuration_is_reported():
+    pol = policy.TwoPhasePolicy(_force(_net("gre"), 0.9), _force(_net("scg"), 0.1))
+    d = pol(np.zeros((300, 400, 3), np.uint8), np.random.default_rng(0))
+    assert any("no configuration classified positive" in n for n in d.notes)
+    assert d.config_prob == pytest.approx(0.1)
+
+
+def test_bad_inputs():
+    gre, scg = _net("gre"), _net("scg")
+    with pytest.raises(UnknownNameError, match="unknown select mode 'best'; valid: random, most_confident"):
+        policy.TwoPhasePolicy(gre, scg, select="best")
+    with pytest.raises(InputError, match="region_net must be a 'gre' network"):
+        policy.TwoPhasePolicy(scg, scg)
+    with pytest.raises(InputError, match="config_net must be an 'scg' or 'vision' network"):
+        policy.TwoPhasePolicy(gre, gre)
+    with pytest.raises(InputError, match=r"rgb must be \(300, 400, 3\) uint8"):
+        policy.TwoPhasePolicy(gre, scg)(np.zeros((300, 400), np.uint8), np.random.default_rng(0))

@@ -1,0 +1,159 @@
+"""Training, checkpoints and evaluation (bayesgrasp.training), with real training on synthetic images."""
+
+import csv
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from bayesgrasp import training, vpt
+from sim.errors import InputError, UnknownNameError
+
+torch.set_num_threads(1)
+
+TABLE1 = Path("/work/shared/reference/table1.json")
+
+
+def _bars(n_scenes=4, per_scene=10, seed=0):
+    return vpt.synthetic_bar_data(np.random.default_rng(seed), n_scenes=n_scenes, grasps_per_scene=per_scene)
+
+
+def _two_objects(data):
+    """Rename the bar of the odd scenes to 'rod' (two objects for leave-one-out)."""
+    names = tuple(("rod",) if s % 2 else ("bar",) for s in range(data.n_scenes))
+    obj = np.where(data.scene_index % 2 == 1, "rod", "bar")
+    return dataclasses.replace(data, object_names=names, object_name=obj)
+
+
+@pytest.fixture(scope="module")
+def fitted(tmp_path_factory):
+    """32 training grasps (bar across vs along the finger line), 8 test grasps, 12 epochs."""
+    out = tmp_path_factory.mktemp("scg")
+    cfg = training.TrainConfig(epochs=12, batch_size=8, test_fraction=0.2, augment_180=False, seed=3)
+    return training.train(_bars(), "scg", cfg, out, progress=False), cfg
+
+
+def test_short_training_fits_32_samples(fitted):
+    result, _ = fitted
+    assert result.n_train == 32 and result.n_test == 8
+    assert result.train_accuracy >= 0.95
+    assert len(result.history) == 12
+    # The running (train-mode) loss is noisy epoch to epoch; its best late value must beat the first.
+    assert min(h.train_loss for h in result.history[6:]) < result.history[0].train_loss
+
+
+def test_outputs_written(fitted):
+    result, cfg = fitted
+    out = result.out_dir
+    for name in ("model.pt", "config.json", "history.csv", "history.png"):
+        assert (out / name).is_file(), name
+    meta = json.loads((out / "config.json").read_text())
+    assert meta["model_kind"] == "scg" and meta["arch"] == "compact" and meta["seed"] == 3
+    assert meta["label_rule"] == "grasp patch: 1 if score > 0.85 else 0" and meta["threshold"] == 0.85
+    assert meta["config"]["batch_size"] == 8 and meta["config"]["epochs"] == 12
+    assert meta["weights_source"].startswith(("scratch:", "imagenet:"))
+    assert meta["n_train"] == 32 and meta["train_accuracy"] == result.train_accuracy
+    with open(out / "history.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 12 and set(rows[0]) == {"epoch", "train_loss", "train_accuracy", "test_loss", "test_accuracy", "seconds"}
+    assert (out / "history.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    ckpt = torch.load(out / "model.pt", weights_only=False)
+    assert ckpt["config"] == dataclasses.asdict(cfg.resolved("scg")) and ckpt["seed"] == 3
+
+
+def test_reloaded_checkpoint_predicts_identically(fitted):
+    result, _ = fitted
+    loaded = training.load_checkpoint(result.checkpoint)
+    assert not loaded.training and loaded.kind == "scg" and loaded.input_px == 64
+    ds = vpt.scg_patches(_bars(seed=5), 64)
+    images = np.stack([ds.image(i) for i in range(len(ds))])
+    np.testing.assert_array_equal(loaded.predict_proba(images), result.model.predict_proba(images))
+
+
+def test_training_is_reproducible_and_leaves_the_global_rng_alone(tmp_path):
+    cfg = training.TrainConfig(epochs=1, batch_size=8, seed=11)
+    torch.manual_seed(123)
+    state = torch.get_rng_state()
+    a = training.train(_bars(2, 8), "vision", cfg, tmp_path / "a", progress=False)
+    assert torch.equal(torch.get_rng_state(), state)
+    b = training.train(_bars(2, 8), "vision", cfg, tmp_path / "b", progress=False)
+    assert a.history[0].train_loss == b.history[0].train_loss
+    for (k, v), w in zip(a.model.state_dict().items(), b.model.state_dict().values()):
+        assert torch.equal(v, w), k
+
+
+def test_split_by_grasp_keeps_augmented_copies_together():
+    data = _bars(4, 10)
+    train_ds, test_ds = training.make_datasets(data, "scg", training.TrainConfig(test_fraction=0.25))
+    aug = train_ds.data
+    assert aug.n_grasps == 80 and len(train_ds) + len(test_ds) == 80
+    tr, te = set(aug.grasp_row[train_ds.indices]), set(aug.grasp_row[test_ds.indices])
+    assert not tr & te and len(te) == 10
+
+
+def test_leave_one_object_out_never_shows_the_held_out_object():
+    data = _two_objects(_bars(4, 10))
+    cfg = training.TrainConfig(augment_180=False)
+    train_ds, test_ds = training.make_datasets(data, "scg", cfg, holdout_object="rod")
+    assert set(data.object_name[test_ds.indices]) == {"rod"} and len(test_ds) == 20
+    assert "rod" not in set(data.object_name[train_ds.indices]) and len(train_ds) > 0
+    wtrain, wtest = training.make_datasets(data, "gre", cfg, holdout_object="rod")
+    for ds, shows in ((wtrain, False), (wtest, True)):
+        for s, k, _ in ds.items:
+            x, y = ds.origins[k]
+            assert bool(data.object_pixels(int(s), "rod")[y : y + 100, x : x + 100].any()) is shows
+    with pytest.raises(UnknownNameError, match="holdout_object 'cup' is not in the dataset; valid: bar, rod"):
+        training.make_datasets(data, "scg", cfg, holdout_object="cup")
+
+
+def test_gre_trains_on_windows(tmp_path):
+    cfg = training.TrainConfig(epochs=1, test_fraction=0.5)
+    r = training.train(_bars(2, 10), "gre", cfg, tmp_path, progress=False)
+    assert r.n_train > 0 and r.n_test > 0
+    assert json.loads((tmp_path / "config.json").read_text())["config"]["batch_size"] == 20
+
+
+def test_evaluate_reports_the_paper_numbers_beside(tmp_path):
+    data = _two_objects(_bars(4, 6))
+    cfg = training.TrainConfig(epochs=1, augment_180=False)
+    report = training.evaluate(data, "scg", cfg, tmp_path, progress=False)
+    assert [h.object_name for h in report.holdout] == ["bar", "rod"]
+    assert report.paper_train == 0.92 and report.paper_test == 0.86
+    assert all(h.paper is None for h in report.holdout)  # not paper objects
+    assert 0.0 <= report.train_accuracy <= 1.0
+    table = report.format_table()
+    assert "known objects, test" in table and "86%" in table and "leave-one-out rod" in table
+    vision = training.EvaluationReport("vision", 0.5, 0.5, None, None, ())
+    assert vision.paper_test is None
+
+
+def test_paper_numbers_match_table1():
+    if not TABLE1.is_file():
+        pytest.skip("shared/reference/table1.json not present")
+    ref = json.loads(TABLE1.read_text())["classification_accuracy"]
+    assert training.PAPER_KNOWN_ACCURACY == ref["known_objects"]
+    loo = {k: v for k, v in ref["leave_one_object_out_test"].items() if k != "mean"}
+    assert training.PAPER_HOLDOUT_ACCURACY == loo
+
+
+def test_config_defaults_are_the_paper_and_are_validated():
+    cfg = training.TrainConfig()
+    assert (cfg.epochs, cfg.lr, cfg.arch) == (165, 0.01, "compact")
+    assert cfg.resolved("gre").batch_size == 20 and cfg.resolved("scg").batch_size == 25
+    assert cfg.resolved("vision").batch_size == 25 and cfg.resolved("scg").input_px == 64
+    assert training.TrainConfig(arch="paper").resolved("gre").input_px == 224
+    q = training.TrainConfig.quick()
+    assert q.epochs == 10 and q.max_train_samples == 1000
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cfg.epochs = 3
+    with pytest.raises(InputError, match="TrainConfig.epochs must be an integer >= 1, got 0"):
+        training.TrainConfig(epochs=0)
+    with pytest.raises(InputError, match=r"TrainConfig.test_fraction must be in \[0, 1\), got 1.0"):
+        training.TrainConfig(test_fraction=1.0)
+    with pytest.raises(UnknownNameError, match="unknown arch 'big'; valid: paper, compact"):
+        training.TrainConfig(arch="big")
+    with pytest.raises(InputError, match="checkpoint not found"):
+        training.load_checkpoint("/nonexistent/model.pt")
