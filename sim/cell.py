@@ -27,6 +27,7 @@ import numpy as np
 
 from sim.camera import CameraConfig, image_angle_to_world_yaw, pixel_to_world
 from sim.errors import SimulationError, UnknownNameError
+from sim.gl import preload_conflicting_llvm
 from sim.gripper import GripperConfig
 from sim.kinematics import ArmKinematics, top_down_rotation
 from sim.objects.model import ObjectModel
@@ -179,6 +180,7 @@ class Cell:
     def _renderer(self, height: int, width: int) -> mujoco.Renderer:
         key = (height, width)
         if key not in self._renderers:
+            preload_conflicting_llvm()
             self._renderers[key] = mujoco.Renderer(self.model, height, width)
         return self._renderers[key]
 

@@ -33,3 +33,24 @@ def _point_classic_renderer_at_egl() -> None:
     except ImportError:  # pragma: no cover - PyOpenGL chose another platform already
         return
     gl_context.GLContext = egl.GLContext
+
+
+def preload_conflicting_llvm() -> None:
+    """Load triton's LLVM before Mesa's, if triton is installed and not yet loaded.
+
+    Mesa's software renderer (llvmpipe, behind EGL here) and triton (installed with CUDA
+    builds of PyTorch, imported lazily by ``torch._dynamo``, e.g. from the optimizers) each
+    bring their own LLVM. Loaded in the order Mesa first, triton second, the process
+    segfaults inside triton's import; the other order works. Called right before the first
+    ``mujoco.Renderer`` is created; costs about 0.1 s once, nothing when triton is absent.
+    """
+    if "triton" in sys.modules or os.environ.get("MUJOCO_GL") not in ("egl", "osmesa"):
+        return
+    import importlib.util
+
+    try:
+        if importlib.util.find_spec("triton") is None:
+            return
+        import triton._C.libtriton  # noqa: F401
+    except Exception:  # pragma: no cover - a broken triton is torch's problem, not ours
+        return

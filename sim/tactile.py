@@ -112,6 +112,9 @@ def contact_loads(sensor: np.ndarray, tcp_pos: np.ndarray, tool_z: np.ndarray) -
 
 def taxel_forces(force_n: np.ndarray, s_m: np.ndarray, cfg: TactileConfig) -> np.ndarray:
     """(..., 5) weighted loads [N] seen by the taxels, from contact forces (..., C) at s (..., C)."""
+    force_n, s_m = np.asarray(force_n, dtype=float), np.asarray(s_m, dtype=float)
+    if force_n.shape[-1] == 0:  # no contact slots at all: nothing pressed
+        return np.zeros(force_n.shape[:-1] + (N_TAXELS,))
     total = force_n.sum(-1)
     safe = np.where(total > 0, total, 1.0)
     s_c = (force_n * s_m).sum(-1) / safe
