@@ -11,11 +11,25 @@
    returned. When none has P > 0.5 it is still returned, with a note.
 
 The grasp is always inside the image: candidate points lie 24.5 .. 74.5 px inside a window.
+
+Use from a benchmark (Table I), with checkpoints written by ``bayesgrasp train``::
+
+    from bayesgrasp.policy import load_policy
+    bayesian = load_policy("runs/gre/model.pt", "runs/scg/model.pt")        # GRE + SCG
+    vision = load_policy("runs/gre/model.pt", "runs/vision/model.pt")       # GRE + vision net
+    u, v, angle_deg = bayesian.grasp(rgb, rng)   # rgb (300, 400, 3) uint8, rng np.random.Generator
+
+``u``, ``v`` [px] and ``angle_deg`` [deg] in [0, 180) follow docs/dataset_schema.md (u column,
+v row, angle of the finger line from +u towards -v), i.e. what ``sim.Grasp`` takes. ``policy(rgb,
+rng)`` returns the full ``GraspDecision`` (probabilities, chosen indices, notes, phase times);
+``policy.name`` is "bayesian" or "vision_based", the column names of shared/reference/table1.json.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import time
+from pathlib import Path
 
 import numpy as np
 
@@ -37,7 +51,8 @@ class GraspDecision:
 
     ``u_px``, ``v_px`` [px], ``angle_deg`` [deg] in [0, 180) (schema conventions);
     ``window_probs`` (20,) P(graspable) of every window; ``config_probs`` (54,) P(positive) of
-    every candidate of the chosen window (index = position * 6 + angle); ``notes`` the fallbacks.
+    every candidate of the chosen window (index = position * 6 + angle); ``notes`` the fallbacks;
+    ``phase_seconds`` the wall time [s] of phase 1 (GRE, 20 windows) and phase 2 (54 patches).
     """
 
     u_px: float
@@ -48,6 +63,7 @@ class GraspDecision:
     window_probs: np.ndarray
     config_probs: np.ndarray
     notes: tuple[str, ...] = ()
+    phase_seconds: tuple[float, float] = (float("nan"), float("nan"))
 
     @property
     def grasp(self) -> tuple[float, float, float]:
@@ -86,6 +102,7 @@ class TwoPhasePolicy:
         if rgb.shape != IMAGE_SHAPE or rgb.dtype != np.uint8:
             raise InputError(f"rgb must be {IMAGE_SHAPE} uint8, got {rgb.shape} {rgb.dtype}")
         notes: list[str] = []
+        t0 = time.perf_counter()
         crops = windows_mod.crop_windows(rgb, self.origins)
         p_win = self.region_net.predict_proba(windows_mod.resize_windows(crops, self.region_net.input_px))
         positive = np.flatnonzero(p_win > POSITIVE_P)
@@ -96,12 +113,40 @@ class TwoPhasePolicy:
             k = int(rng.choice(positive))
         else:
             k = int(positive[np.argmax(p_win[positive])])
+        t1 = time.perf_counter()
         candidates = patches_mod.window_candidates(tuple(self.origins[k]))
         p_cfg = self.config_net.predict_proba(patches_mod.extract_patches(rgb, candidates, self.config_net.input_px))
         c = int(np.argmax(p_cfg))
         if p_cfg[c] <= POSITIVE_P:
             notes.append(f"no configuration classified positive (max P={p_cfg[c]:.3f}); returned the most probable")
+        t2 = time.perf_counter()
         u, v, a = candidates[c]
         p_win.flags.writeable = False
         p_cfg.flags.writeable = False
-        return GraspDecision(float(u), float(v), float(a), k, c, p_win, p_cfg, tuple(notes))
+        return GraspDecision(float(u), float(v), float(a), k, c, p_win, p_cfg, tuple(notes), (t1 - t0, t2 - t1))
+
+    def grasp(self, rgb: np.ndarray, rng: np.random.Generator) -> tuple[float, float, float]:
+        """(u_px, v_px, angle_deg) of the grasp for ``rgb`` (300, 400, 3) uint8, in image pixels."""
+        return self(rgb, rng).grasp
+
+
+def load_policy(
+    region_checkpoint: str | Path,
+    config_checkpoint: str | Path,
+    select: str = "random",
+    device: str = "cpu",
+) -> TwoPhasePolicy:
+    """A ``TwoPhasePolicy`` from ``bayesgrasp train`` checkpoints (``model.pt``).
+
+    ``region_checkpoint`` must hold a GRE network; ``config_checkpoint`` an SCG network (the
+    Bayesian Grasp policy, ``name`` "bayesian") or a vision network (the vision-only baseline,
+    "vision_based"). ``select``: "random" (the paper) or "most_confident". ``InputError`` for a
+    missing file or a network of the wrong kind.
+    """
+    from bayesgrasp import training
+
+    if select not in SELECT_MODES:
+        raise UnknownNameError(f"unknown select mode {select!r}; valid: {', '.join(SELECT_MODES)}")
+    region = training.load_checkpoint(region_checkpoint, device, kinds=("gre",))
+    config = training.load_checkpoint(config_checkpoint, device, kinds=("scg", "vision"))
+    return TwoPhasePolicy(region, config, select)

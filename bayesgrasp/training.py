@@ -60,6 +60,11 @@ PAPER_HOLDOUT_ACCURACY = {
 """Paper Sec. V.B, SCG leave-one-object-out test accuracy (shared/reference/table1.json)."""
 
 
+def _field(default, help: str, flag: str | None = None):
+    """A ``TrainConfig`` field whose help (and, if not ``--<name>``, flag) the CLI reads."""
+    return dataclasses.field(default=default, metadata={"help": help, "flag": flag})
+
+
 @dataclasses.dataclass(frozen=True)
 class TrainConfig:
     """Hyper-parameters of one training; defaults are the paper's (Sec. IV.A, IV.B, V.D).
@@ -70,22 +75,22 @@ class TrainConfig:
     ``max_test_samples`` cap the sets by a seeded random subset (None: no cap).
     """
 
-    arch: str = "compact"
-    epochs: int = 165
-    batch_size: int | None = None
-    lr: float = 0.01
-    momentum: float = 0.9
-    weight_decay: float = 0.0
-    test_fraction: float = 0.2
-    input_px: int | None = None
-    augment_180: bool = True
-    pretrained: bool = True
-    weights_path: str | None = None
-    max_train_samples: int | None = None
-    max_test_samples: int | None = None
-    seed: int = 0
-    device: str = "cpu"
-    num_threads: int | None = None
+    arch: str = _field("compact", "architecture family: compact (CPU, 64 px) or paper (VGG-16 / ResNet-50, 224 px)")
+    epochs: int = _field(165, "training epochs (paper: 165)")
+    batch_size: int | None = _field(None, "batch size (default: the paper's, 20 GRE / 25 SCG and vision)")
+    lr: float = _field(0.01, "SGD learning rate (paper: 0.01)")
+    momentum: float = _field(0.9, "SGD momentum (not given in the paper)")
+    weight_decay: float = _field(0.0, "SGD weight decay (not given in the paper)")
+    test_fraction: float = _field(0.2, "fraction of grasps (scenes, for the GRE) held out for the known-object test")
+    input_px: int | None = _field(None, "network input side [px] (default: the arch's, 64 compact / 224 paper)")
+    augment_180: bool = _field(True, "add the 180-degree-rotated copy of every scene (paper Sec. III.B)")
+    pretrained: bool = _field(True, "start from ImageNet weights when present (torchvision cache or --weights)")
+    weights_path: str | None = _field(None, "ImageNet state dict of the backbone to start from (must exist; default: torchvision's cache when the file is there)", flag="--weights")
+    max_train_samples: int | None = _field(None, "cap on training samples, a seeded random subset (default: all)")
+    max_test_samples: int | None = _field(None, "cap on test samples, a seeded random subset (default: all)")
+    seed: int = _field(0, "seed of the split, the initialisation and the batch order")
+    device: str = _field("cpu", "torch device, e.g. cpu or cuda")
+    num_threads: int | None = _field(None, "torch CPU threads while training (default: torch's)")
 
     def __post_init__(self) -> None:
         networks.arch(self.arch)
@@ -221,6 +226,13 @@ def make_datasets(
     return train_ds, test_ds
 
 
+def split_name(kind: str, holdout_object: str | None = None) -> str:
+    """How ``make_datasets`` splits for ``kind``: by grasp, by scene or leave-one-object-out."""
+    if holdout_object is not None:
+        return f"leave-one-object-out ({holdout_object})"
+    return "by scene" if networks.model_kind(kind).sample == "window" else "by grasp"
+
+
 def _cap(ds: Dataset, cap: int | None, rng: np.random.Generator) -> Dataset:
     if cap is None or len(ds) <= cap:
         return ds
@@ -352,15 +364,17 @@ def train(
     torch.save({**meta, "state_dict": {k: v.cpu() for k, v in model.state_dict().items()}}, ckpt)
     summary = {
         **meta,
+        "split": split_name(model_kind, holdout_object),
         "n_train": len(train_ds),
         "n_test": len(test_ds),
+        "epoch_seconds_mean": float(np.mean([r.seconds for r in history])),
         "train_accuracy": train_acc,
         "test_accuracy": test_acc,
         "bayesgrasp_version": __version__,
         "torch_version": torch.__version__,
         "dataset": {"schema_version": data.schema_version, "seed": data.seed, "created_by": data.created_by},
     }
-    (out_dir / "config.json").write_text(json.dumps(summary, indent=2, default=_json_default) + "\n")
+    (out_dir / "config.json").write_text(json.dumps(_no_nan(summary), indent=2, default=_json_default) + "\n")
     _write_history(history, out_dir, f"{model_kind} ({cfg.arch}, holdout={holdout_object})")
     log.info("%s: train accuracy %.3f, test accuracy %.3f -> %s", model_kind, train_acc, test_acc, ckpt)
     return TrainResult(
@@ -379,6 +393,17 @@ def train(
 
 def _json_default(o):
     return float(o) if isinstance(o, np.floating) else str(o)
+
+
+def _no_nan(o):
+    """``o`` with NaN floats (accuracy of an empty test set) replaced by None, for strict JSON."""
+    if isinstance(o, dict):
+        return {k: _no_nan(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_no_nan(v) for v in o]
+    if isinstance(o, (float, np.floating)) and math.isnan(o):
+        return None
+    return o
 
 
 def _write_history(history: list[EpochRecord], out_dir: Path, title: str) -> None:
@@ -406,14 +431,31 @@ def _write_history(history: list[EpochRecord], out_dir: Path, title: str) -> Non
     fig.savefig(out_dir / "history.png", dpi=100)
 
 
-def load_checkpoint(path: str | Path, device: str = "cpu") -> networks.GraspNet:
-    """The network saved by ``train`` at ``path`` (``model.pt``), in eval mode on ``device``."""
+def read_checkpoint(path: str | Path) -> dict:
+    """The dict saved by ``train`` at ``path`` (metadata and ``state_dict``); ``InputError`` if it is not one.
+
+    Loaded with ``torch.load(weights_only=True)``: a checkpoint holds tensors and plain values only.
+    """
     path = Path(path)
     if not path.is_file():
         raise InputError(f"checkpoint not found: {path}")
-    ckpt = torch.load(path, map_location="cpu", weights_only=False)
+    try:
+        ckpt = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises several types for a non-checkpoint file
+        raise InputError(f"cannot read {path} as a torch checkpoint: {str(exc).splitlines()[0]}") from None
     if not isinstance(ckpt, dict) or ckpt.get("format") != CHECKPOINT_FORMAT:
         raise InputError(f"{path} is not a bayesgrasp checkpoint of format {CHECKPOINT_FORMAT}")
+    return ckpt
+
+
+def load_checkpoint(path: str | Path, device: str = "cpu", kinds: tuple[str, ...] | None = None) -> networks.GraspNet:
+    """The network saved by ``train`` at ``path`` (``model.pt``), in eval mode on ``device``.
+
+    ``kinds``: the model kinds accepted (e.g. ``("scg", "vision")``); another raises ``InputError``.
+    """
+    ckpt = read_checkpoint(path)
+    if kinds is not None and ckpt["model_kind"] not in kinds:
+        raise InputError(f"{path} holds a {ckpt['model_kind']!r} network; expected one of: {', '.join(kinds)}")
     model, _ = networks.build_network(ckpt["model_kind"], ckpt["arch"], ckpt["input_px"], pretrained=False)
     model.load_state_dict(ckpt["state_dict"])
     return model.to(device).eval()
@@ -425,10 +467,17 @@ def load_checkpoint(path: str | Path, device: str = "cpu") -> networks.GraspNet:
 
 @dataclasses.dataclass(frozen=True)
 class HoldoutAccuracy:
+    """Leave-one-object-out result: trained without ``object_name``, tested on its grasps."""
+
     object_name: str
     test_accuracy: float
+    n_train: int
     n_test: int
     paper: float | None
+
+
+def _pct(x) -> str:
+    return "   -" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:3.0f}%"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -441,19 +490,37 @@ class EvaluationReport:
     paper_train: float | None
     paper_test: float | None
     holdout: tuple[HoldoutAccuracy, ...]
+    n_train: int = 0
+    n_test: int = 0
+
+    @property
+    def holdout_mean(self) -> float | None:
+        """Mean leave-one-out test accuracy over the held-out objects (None without any)."""
+        acc = [h.test_accuracy for h in self.holdout if not math.isnan(h.test_accuracy)]
+        return float(np.mean(acc)) if acc else None
+
+    @property
+    def paper_holdout_mean(self) -> float | None:
+        """The paper's mean over the same objects, when it gives all of them (0.786 for its five)."""
+        p = [h.paper for h in self.holdout]
+        return float(np.mean(p)) if p and all(x is not None for x in p) else None
 
     def format_table(self) -> str:
-        def pct(x):
-            return "  -  " if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:4.0f}%"
-
+        label = networks.model_kind(self.model_kind).label_rule.split(": ", 1)[-1]
         lines = [
-            f"{self.model_kind} classification accuracy        ours  paper",
-            f"  known objects, train                {pct(self.train_accuracy)}  {pct(self.paper_train)}",
-            f"  known objects, test                 {pct(self.test_accuracy)}  {pct(self.paper_test)}",
+            f"{self.model_kind} classification accuracy ({label})",
+            f"  {'':<36s}  ours  paper  samples",
+            f"  {'known objects, train':<36s}  {_pct(self.train_accuracy)}   {_pct(self.paper_train)}  {self.n_train:7d}",
+            f"  {'known objects, test':<36s}  {_pct(self.test_accuracy)}   {_pct(self.paper_test)}  {self.n_test:7d}",
         ]
         for h in self.holdout:
-            lines.append(f"  leave-one-out {h.object_name:<20s}  {pct(h.test_accuracy)}  {pct(h.paper)}")
+            lines.append(f"  {'leave-one-out ' + h.object_name:<36s}  {_pct(h.test_accuracy)}   {_pct(h.paper)}  {h.n_test:7d}")
+        if len(self.holdout) > 1:
+            lines.append(f"  {'leave-one-out mean':<36s}  {_pct(self.holdout_mean)}   {_pct(self.paper_holdout_mean)}")
         return "\n".join(lines)
+
+    def to_dict(self) -> dict:
+        return {**dataclasses.asdict(self), "holdout_mean": self.holdout_mean, "paper_holdout_mean": self.paper_holdout_mean}
 
 
 def evaluate(
@@ -466,21 +533,36 @@ def evaluate(
 ) -> EvaluationReport:
     """Known-object train/test accuracy, then one training per held-out object (paper Sec. V.B).
 
-    ``holdout_objects`` None: every object of the dataset. Runs go to ``out_dir/known`` and
-    ``out_dir/holdout_<object>``. The paper's numbers are given for the SCG only.
+    ``holdout_objects`` None: every object of the dataset; ``()``: none (known objects only). The
+    names are checked before any training. Runs go to ``out_dir/known`` and
+    ``out_dir/holdout_<object>``; the report to ``out_dir/report.json``. The paper's numbers are
+    given for the SCG only.
     """
+    networks.model_kind(model_kind)
+    names = data.objects() if holdout_objects is None else tuple(holdout_objects)
+    unknown = [n for n in names if n not in data.objects()]
+    if unknown:
+        raise UnknownNameError(
+            f"holdout object {unknown[0]!r} is not in the dataset; valid: {', '.join(data.objects()) or '(none)'}"
+        )
     out_dir = Path(out_dir)
     known = train(data, model_kind, cfg, out_dir / "known", progress=progress)
     is_scg = model_kind == "scg"
     rows = []
-    for name in data.objects() if holdout_objects is None else holdout_objects:
+    for name in names:
         r = train(data, model_kind, cfg, out_dir / f"holdout_{name}", holdout_object=name, progress=progress)
-        rows.append(HoldoutAccuracy(name, r.test_accuracy, r.n_test, PAPER_HOLDOUT_ACCURACY.get(name) if is_scg else None))
-    return EvaluationReport(
+        paper = PAPER_HOLDOUT_ACCURACY.get(name) if is_scg else None
+        rows.append(HoldoutAccuracy(name, r.test_accuracy, r.n_train, r.n_test, paper))
+    report = EvaluationReport(
         model_kind=model_kind,
         train_accuracy=known.train_accuracy,
         test_accuracy=known.test_accuracy,
         paper_train=PAPER_KNOWN_ACCURACY["train"] if is_scg else None,
         paper_test=PAPER_KNOWN_ACCURACY["test"] if is_scg else None,
         holdout=tuple(rows),
+        n_train=known.n_train,
+        n_test=known.n_test,
     )
+    doc = {**report.to_dict(), "config": dataclasses.asdict(cfg), "weights_source": known.weights_source}
+    (out_dir / "report.json").write_text(json.dumps(_no_nan(doc), indent=2, default=_json_default) + "\n")
+    return report

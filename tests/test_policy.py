@@ -1,5 +1,7 @@
 """The two-phase policy (bayesgrasp.policy): always a grasp inside the image, fallbacks reported."""
 
+import json
+
 import numpy as np
 import pytest
 import torch
@@ -92,3 +94,27 @@ def test_bad_inputs():
         policy.TwoPhasePolicy(gre, gre)
     with pytest.raises(InputError, match=r"rgb must be \(300, 400, 3\) uint8"):
         policy.TwoPhasePolicy(gre, scg)(np.zeros((300, 400), np.uint8), np.random.default_rng(0))
+
+
+def test_phase_times_are_recorded():
+    d = policy.TwoPhasePolicy(_net("gre"), _net("scg", 1))(np.zeros((300, 400, 3), np.uint8), np.random.default_rng(0))
+    assert all(t > 0 for t in d.phase_seconds)
+
+
+def test_latency_benchmark_reports_median_and_p90(tmp_path, capsys):
+    from benchmarks import policy_latency
+
+    out = tmp_path / "lat.json"
+    assert policy_latency.main(["--archs", "compact", "--decisions", "3", "--warmup", "0", "--out", str(out), "--no-progress"]) == 0
+    doc = json.loads(out.read_text())
+    (r,) = doc["results"]
+    assert r["arch"] == "compact" and r["gre_backbone"] == "mobilenet_v3_small" and doc["config"]["decisions"] == 3
+    for key in ("decision_ms", "gre_20_windows_ms", "scg_54_patches_ms"):
+        assert 0 < r[key]["min"] <= r[key]["median"] <= r[key]["p90"] <= r[key]["max"]
+    # each phase is a part of its decision, so its median cannot exceed the decisions' median
+    assert max(r["gre_20_windows_ms"]["median"], r["scg_54_patches_ms"]["median"]) <= r["decision_ms"]["median"]
+    printed = capsys.readouterr().out
+    assert "policy latency per decision (cpu, 1 thread(s), 3 decisions; ms)" in printed and "compact" in printed
+    assert policy_latency.main(["--archs", "huge", "--out", str(out)]) == 2
+    assert "unknown arch 'huge'; valid: paper, compact" in capsys.readouterr().err
+    torch.set_num_threads(1)

@@ -157,3 +157,35 @@ def test_config_defaults_are_the_paper_and_are_validated():
         training.TrainConfig(arch="big")
     with pytest.raises(InputError, match="checkpoint not found"):
         training.load_checkpoint("/nonexistent/model.pt")
+
+
+def test_checkpoint_reader_refuses_other_files(tmp_path, fitted):
+    junk = tmp_path / "junk.pt"
+    junk.write_bytes(b"not a checkpoint")
+    with pytest.raises(InputError, match="cannot read .*junk.pt as a torch checkpoint"):
+        training.load_checkpoint(junk)
+    torch.save({"format": 99}, tmp_path / "other.pt")
+    with pytest.raises(InputError, match="is not a bayesgrasp checkpoint of format 1"):
+        training.load_checkpoint(tmp_path / "other.pt")
+    with pytest.raises(InputError, match="holds a 'scg' network; expected one of: gre"):
+        training.load_checkpoint(fitted[0].checkpoint, kinds=("gre",))
+
+
+def test_report_table_and_json(tmp_path):
+    h = (training.HoldoutAccuracy("screw", 0.5, 10, 4, 0.66), training.HoldoutAccuracy("metal_bar", float("nan"), 10, 0, 0.83))
+    r = training.EvaluationReport("scg", 1.0, 0.75, 0.92, 0.86, h, n_train=40, n_test=8)
+    lines = r.format_table().splitlines()
+    assert lines[0] == "scg classification accuracy (1 if score > 0.85 else 0)"
+    assert lines[2].split() == ["known", "objects,", "train", "100%", "92%", "40"]
+    assert lines[3].split() == ["known", "objects,", "test", "75%", "86%", "8"]
+    assert lines[4].split() == ["leave-one-out", "screw", "50%", "66%", "4"]
+    assert lines[5].split() == ["leave-one-out", "metal_bar", "-", "83%", "0"]
+    assert lines[6].split()[:3] == ["leave-one-out", "mean", "50%"]  # the paper mean of the two is 74.5 %
+    assert r.holdout_mean == 0.5 and r.paper_holdout_mean == pytest.approx(0.745)
+    assert training._no_nan(r.to_dict())["holdout"][1]["test_accuracy"] is None
+
+
+def test_evaluate_checks_holdout_names_before_training(tmp_path):
+    with pytest.raises(UnknownNameError, match="holdout object 'cup' is not in the dataset; valid: bar"):
+        training.evaluate(_bars(2, 4), "scg", training.TrainConfig(epochs=1), tmp_path, holdout_objects=("cup",))
+    assert not (tmp_path / "known").exists()

@@ -121,6 +121,19 @@ def test_unreadable_file(tmp_path):
     assert str(err.value) == f"cannot read mesh file {path}: Permission denied"
 
 
+WRITE_ONLY = "/proc/sys/vm/drop_caches"  # mode 0200: not even root may read it
+
+
+@pytest.mark.skipif(not os.path.isfile(WRITE_ONLY) or os.access(WRITE_ONLY, os.R_OK), reason="no write-only file")
+def test_unreadable_file_even_for_root(tmp_path):
+    """The chmod test above is skipped under root (CI containers); this one is not."""
+    path = tmp_path / "locked.stl"
+    path.symlink_to(WRITE_ONLY)
+    with pytest.raises(InputError) as err:
+        load_user_mesh(path, mass_g=100)
+    assert str(err.value) == f"cannot read mesh file {path}: Permission denied"
+
+
 @pytest.mark.parametrize(
     "suffix, message",
     [

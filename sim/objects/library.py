@@ -260,6 +260,8 @@ def make_screw(params: CoacdParams = DEFAULT_PARAMS, cache_dir=None) -> ObjectMo
         k += 1
     profile += [(8.0, length), (0.0, length)]
     shank = _revolve_x(profile)
+    # a facet, not a ridge, faces -z: on a ridge the bolt rocks on its thread tip without settling
+    shank.apply_transform(trimesh.transformations.rotation_matrix(np.pi / SECTIONS, (1, 0, 0)))
     plain, threaded = _slab(shank, 0, hi=thread_start), _slab(shank, 0, lo=thread_start)
 
     vols = [head.volume, plain.volume, threaded.volume]
@@ -359,11 +361,22 @@ def make_flashlight(params: CoacdParams = DEFAULT_PARAMS, cache_dir=None) -> Obj
     The two AA cells (46 g) fill the barrel from the tail cap (-x) to the head, the housing
     weighs 19.5 g (barrel) + 11 g (head, reflector, LED), so the centre of mass sits 3.9 mm
     from the middle towards the battery (tail) end.
+
+    The head is an octagonal anti-roll bezel, 25 mm across flats, lying on a flat (as many
+    flashlight heads are made), and the round tail cap is turned so a facet faces the
+    table: a round head on a round tail cap balanced on two facet ridges and rocked on
+    the table without ever coming to rest (measured: peaks of 0.12 rad/s and 1.4 mm/s,
+    for ever); now it lies still (tests/test_objects_settle.py).
     """
-    outer = _revolve_x(
-        [(0, 0), (10.5, 0), (10.5, 8), (10, 8), (10, 100), (12.5, 106), (12.5, 131), (10.5, 131),
-         (10.5, 130.5), (0, 130.5)]
+    body = _revolve_x([(0, 0), (10.5, 0), (10.5, 8), (10, 8), (10, 100), (12.5, 106), (0, 106)])
+    body.apply_transform(trimesh.transformations.rotation_matrix(np.pi / SECTIONS, (1, 0, 0)))  # facet down
+    r_oct = 12.5 / np.cos(np.pi / 8)  # circumradius of a 25 mm across-flats octagon
+    ang = np.pi / 8 + np.arange(8) * np.pi / 4  # flats face -z, +z, -y, +y
+    octagon = np.c_[r_oct * np.cos(ang), r_oct * np.sin(ang)]  # (y, z)
+    bezel = trimesh.convex.convex_hull(
+        np.vstack([np.c_[np.full(8, 105.0), octagon], np.c_[np.full(8, 131.0), octagon]])
     )
+    outer = _difference(_union(body, bezel), _cyl_x(10.5, 130.5, 132.0))  # lens recess at the front
     cells = _cyl_x(7.25, 4.0, 105.0)  # two 50.5 mm AA cells end to end
     housing = _difference(outer, cells)
     barrel, head = _slab(housing, 0, hi=100.0), _slab(housing, 0, lo=100.0)
@@ -381,8 +394,10 @@ def make_flashlight(params: CoacdParams = DEFAULT_PARAMS, cache_dir=None) -> Obj
             ],
             collision=[outer],
             friction=(0.4, 0.005, 0.0001),  # anodised aluminium against rubber
-            summary="2xAA flashlight 25 x 131 mm, 46 g of cells in the barrel towards the tail (-x)",
-            pose="lies on its side on head and tail cap, head at +x",
+            summary=(
+                "2xAA flashlight 25 x 131 mm with an octagonal head, 46 g of cells in the barrel towards the tail (-x)"
+            ),
+            pose="lies on its side on a flat of the head and on the tail cap, head at +x",
         ),
         params,
         cache_dir,
@@ -483,7 +498,7 @@ def make_realsense_box(params: CoacdParams = DEFAULT_PARAMS, cache_dir=None) -> 
             collision=[_box_prim((-lx / 2, -ly / 2, -lz / 2), (lx / 2, ly / 2, lz / 2))],
             summary="camera retail box 145 x 75 x 55 mm, 72 g camera towards -x and top, 25 g cable at +x bottom",
             pose="lies flat on its largest face",
-            friction=(0.5, 0.005, 0.0001),
+            friction=(0.6, 0.005, 0.0001),  # cardboard against rubber
         ),
         params,
         cache_dir,

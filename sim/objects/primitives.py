@@ -43,7 +43,9 @@ def make_cylinder(mass_kg: float = 0.150, radius_m: float = 0.030, height_m: flo
         mass_kg=mass_kg,
         com_m=com,
         inertia_kgm2=inertia,
-        collision=(CollisionShape("cylinder", size=(radius_m, height_m / 2)),),
+        # a 48-sided prism hull, not MuJoCo's exact cylinder: standing on its rim the exact
+        # cylinder's contacts jitter (0.6 mm/s, 0.012 rad/s for ever); the prism rests still
+        collision=(CollisionShape("mesh", vertices=np.asarray(mesh.convex_hull.vertices, dtype=float)),),
         axial_size_m=max(height_m, 2 * radius_m),
         visual=(VisualPart(mesh, (0.2, 0.45, 0.8, 1.0)),),
         description="uniform upright cylinder, centre of mass at the geometric centre",

@@ -105,9 +105,13 @@ def _object_name(path: Path, name: str | None) -> str:
 def _read(path: Path) -> trimesh.Trimesh:
     """Read ``path`` into one Trimesh or raise InputError."""
     suffix = path.suffix.lower()
-    if not path.exists():
+    try:
+        exists, is_file = path.exists(), path.is_file()
+    except OSError as exc:  # e.g. a file name longer than the file system allows
+        raise InputError(f"mesh path {str(path)[:80]!r} cannot be read: {exc.strerror or exc}") from None
+    if not exists:
         raise InputError(f"mesh file not found: {path}")
-    if not path.is_file():
+    if not is_file:
         raise InputError(f"mesh path {path} is not a file")
     if suffix not in SUPPORTED_SUFFIXES:
         raise InputError(

@@ -1,0 +1,76 @@
+"""``bayesgrasp eval``: the classification accuracies of paper Sec. V.B, ours beside the paper's."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from bayesgrasp.cli.train import add_data_args, add_train_config_args, check_out_dir, train_config_from_args
+from sim.errors import InputError
+
+DESCRIPTION = """\
+Reproduce the classification accuracies of paper Sec. V.B on a VPT dataset file: one
+training on the known-object split (by grasp; by scene for the GRE) gives the train and test
+accuracy, then one leave-one-object-out training per held-out object gives its test accuracy
+(the network never sees a pixel of that object). Prints a table with the paper's numbers
+beside (SCG, score > 0.85: train 92 %, test 86 %; screw 66, yogurt 82, tennis_container 85,
+flashlight 77, metal_bar 83 %; the paper gives none for the GRE or the vision baseline).
+
+Every run is saved as by 'bayesgrasp train': --out/known/ and --out/holdout_<object>/ (model.pt,
+config.json, history.csv, history.png); the table's numbers go to --out/report.json."""
+
+EPILOG = """\
+--json prints report.json's content instead of the table: model_kind, train_accuracy,
+test_accuracy, n_train, n_test, paper_train, paper_test, holdout (list of {object_name,
+test_accuracy, n_train, n_test, paper}), holdout_mean, paper_holdout_mean, config,
+weights_source. Accuracies are fractions in [0, 1]; null for an empty test set.
+
+exit status: 0 evaluated; 2 bad input (missing or malformed data file, unknown --model, --arch
+or --holdout object, a value out of range such as --epochs 0).
+
+examples:
+  bayesgrasp eval --data vpt.h5 --out runs/eval --quick
+  bayesgrasp eval --data vpt.h5 --out runs/eval --quick --holdout screw metal_bar
+  bayesgrasp eval --data vpt.h5 --out runs/eval_paper --arch paper --device cuda"""
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``eval`` subcommand to the ``bayesgrasp`` parser."""
+    p = subparsers.add_parser(
+        "eval", help="known-object and leave-one-object-out accuracy beside the paper's (Sec. V.B)",
+        description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_data_args(p, model_default="scg")
+    h = p.add_mutually_exclusive_group()
+    h.add_argument("--holdout", metavar="OBJECT", nargs="+", default=None,
+                   help="objects to hold out one at a time (default: every object of the dataset)")
+    h.add_argument("--known-only", action="store_true", help="only the known-object split, no leave-one-out")
+    p.add_argument("--json", action="store_true", help="print the report as JSON (keys below)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    add_train_config_args(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from bayesgrasp import training, vpt
+
+    cfg = train_config_from_args(args)
+    out = check_out_dir(args.out)
+    data = vpt.load_vpt(args.data, allow_incomplete=args.allow_incomplete)
+    holdout = () if args.known_only else (tuple(dict.fromkeys(args.holdout)) if args.holdout else None)
+    for name in holdout or ():
+        if name not in data.objects():
+            raise InputError(
+                f"--holdout {name!r} is not an object of {args.data}; valid: {', '.join(data.objects()) or '(none)'}"
+            )
+    report = training.evaluate(data, args.model, cfg, out, holdout_objects=holdout, progress=not args.no_progress)
+    doc = json.loads((out / "report.json").read_text())
+    if args.json:
+        print(json.dumps(doc))
+    else:
+        print(f"data: {args.data}: {data.n_scenes} scenes, {data.n_grasps} valid grasps")
+        print(f"config: arch {cfg.arch}, {cfg.epochs} epochs, seed {cfg.seed}; weights: {doc['weights_source']}")
+        print(report.format_table())
+        print(f"wrote {out / 'report.json'}")
+    return 0

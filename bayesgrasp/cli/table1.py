@@ -1,0 +1,135 @@
+"""``bayesgrasp table1``: the paper's Table I rerun in simulation (benchmarks/table1.py)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from sim.errors import InputError
+
+DESCRIPTION = """\
+Rerun Table I of the paper in simulation. For every scene the five objects of a set lie at
+random in the 400 x 300 mm workspace; each policy looks at the same global image, chooses a
+grasp, and the cell executes it with the shake protocol; success is an eq. 1 score > 0.85.
+An attempt counts for the object between the fingers at closing (else for the object nearest
+the grasp point within --miss-radius-px, as a failure; else it is a reported miss). Scenes
+are drawn until every policy has N attempts on every object.
+
+Policies: vision_based and bayesian (the paper's two-phase policy with the vision-only
+network or the SCG; they need trained networks: --models DIR with gre/, scg/ and vision/
+subfolders holding model.pt, as `bayesgrasp reproduce` writes them), and the references
+random (random object pixel and angle), heuristic (centroid, fingers across the principal
+axis) and oracle (best of --oracle-samples simulated grasps)."""
+
+EPILOG = """\
+outputs in --out DIR:
+  table1.md            our success rates with 95 % Wilson intervals beside the paper's
+  table1.csv           set, object, policy, attempts, successes, rate, wilson_low/high, paper_rate
+  table1.png           bar chart with intervals (paper values as black ticks)
+  table1_attempts.csv  every attempt (scene, policy, object, grasp, score, success)
+  table1_config.json   config, seeds, objects, package versions
+
+--novel-mesh DIR adds every mesh in DIR to the novel set; DIR/manifest.json gives each
+file's mass and scale: {"mug.stl": {"mass_g": 250, "scale": 0.001}, ...}.
+
+exit status: 0 done; 2 bad input (unknown set or policy, N < 1, missing checkpoints,
+bad manifest, unwritable --out).
+
+examples:
+  bayesgrasp table1 --models results/quick/models --attempts 50 --out results/table1
+  bayesgrasp table1 --policies random,heuristic,oracle --attempts 5 --sets known --out /tmp/t1"""
+
+
+def register(subparsers: Any) -> None:
+    p = subparsers.add_parser("table1", help="rerun Table I in simulation (success per object and policy)",
+                              description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder")
+    p.add_argument("--attempts", type=int, default=50, metavar="N", help="attempts per object and policy (paper: 50)")
+    p.add_argument("--sets", default="known,novel", help="object sets, comma-separated (default known,novel)")
+    p.add_argument("--policies", default="vision_based,bayesian,random,heuristic,oracle",
+                   help="policies, comma-separated (default: all five)")
+    p.add_argument("--models", metavar="DIR", help="folder with gre/, scg/, vision/ checkpoints (model.pt)")
+    p.add_argument("--select", default="random", choices=("random", "most_confident"),
+                   help="GRE window choice among positives (paper: random)")
+    p.add_argument("--oracle-samples", type=int, default=8, metavar="M", help="grasps simulated per oracle attempt")
+    p.add_argument("--miss-radius-px", type=float, default=30.0, help="attribution radius for empty grasps [px]")
+    p.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
+    p.add_argument("--novel-mesh", metavar="DIR", help="add the meshes of DIR (with manifest.json) to the novel set")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _split(text: str) -> tuple[str, ...]:
+    return tuple(x.strip() for x in text.split(",") if x.strip())
+
+
+def load_novel_meshes(folder: str | Path) -> list:
+    """ObjectModels for every mesh listed in ``folder/manifest.json``."""
+    from sim.objects.user_mesh import load_user_mesh
+
+    folder = Path(folder)
+    manifest = folder / "manifest.json"
+    if not manifest.is_file():
+        raise InputError(f"--novel-mesh {folder}: no manifest.json there (a map of file name -> {{mass_g, scale}})")
+    try:
+        entries = json.loads(manifest.read_text())
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{manifest}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    if not isinstance(entries, dict) or not entries:
+        raise InputError(f"{manifest}: must be a non-empty object mapping file names to {{mass_g, scale}}")
+    objs = []
+    for name, e in sorted(entries.items()):
+        if not isinstance(e, dict) or "mass_g" not in e:
+            raise InputError(f"{manifest}: entry {name!r} needs a mass_g")
+        objs.append(load_user_mesh(folder / name, e["mass_g"], scale=e.get("scale", 1.0)))
+    return objs
+
+
+def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select: str) -> dict:
+    """{"vision_based"/"bayesian": callable(rgb, rng) -> grasp} for the wanted learned policies."""
+    from benchmarks.table1 import PAPER_POLICIES
+
+    need = [p for p in wanted if p in PAPER_POLICIES]
+    if not need:
+        return {}
+    if models is None:
+        raise InputError(f"policies {', '.join(need)} need --models DIR (gre/, scg/, vision/ with model.pt); "
+                         "or choose --policies random,heuristic,oracle")
+    root = Path(models)
+    files = {"gre": root / "gre" / "model.pt", "scg": root / "scg" / "model.pt", "vision": root / "vision" / "model.pt"}
+    required = {"gre"} | ({"scg"} if "bayesian" in need else set()) | ({"vision"} if "vision_based" in need else set())
+    missing = [str(files[k]) for k in sorted(required) if not files[k].is_file()]
+    if missing:
+        raise InputError(f"--models {root}: missing checkpoint(s) {', '.join(missing)}")
+    from bayesgrasp.policy import load_policy
+
+    out = {}
+    if "bayesian" in need:
+        out["bayesian"] = load_policy(files["gre"], files["scg"], select=select).grasp
+    if "vision_based" in need:
+        out["vision_based"] = load_policy(files["gre"], files["vision"], select=select).grasp
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    from benchmarks.table1 import Table1Config, markdown_table, run_table1, write_outputs
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out} exists and is not a folder")
+    if not out.parent.exists():
+        raise InputError(f"--out {out}: its parent folder {out.parent} does not exist")
+    cfg = Table1Config(
+        attempts_per_object=args.attempts, sets=_split(args.sets), policies=_split(args.policies),
+        oracle_samples=args.oracle_samples, miss_radius_px=args.miss_radius_px, seed=args.seed,
+    )
+    learned = learned_policies(args.models, cfg.policies, args.select)
+    extra = load_novel_meshes(args.novel_mesh) if args.novel_mesh else []
+    result = run_table1(cfg, learned, extra, progress=not args.no_progress)
+    paths = write_outputs(result, out, extra={"models": args.models, "select": args.select,
+                                              "novel_mesh": args.novel_mesh})
+    print(markdown_table(result))
+    print("written: " + ", ".join(str(p) for p in paths.values()))
+    return 0

@@ -1,0 +1,453 @@
+"""Table I of the paper in simulation: grasp success per object and policy (issue 7).
+
+Protocol (paper Sec. V.D, with what it leaves open made explicit):
+
+* The five objects of a set lie at random, non-overlapping poses in the 400 x 300 mm
+  workspace for every scene (``Cell.new_scene`` with a seed derived from the master seed).
+  Every policy sees the same scene (the same settled state and global image) and the trial
+  seeds are shared, so policies differ only in the grasp they choose.
+* Each policy makes one attempt per scene; the cell executes it with the full shake protocol
+  and the eq. 1 score decides success (score > 0.85, as in the paper).
+* **Attribution**: an attempt belongs to the object that touched both pads when the fingers
+  closed (``Truth.grasped_object``). An attempt with nothing between the fingers belongs to
+  the object whose pixels are nearest the grasp point, if it is within ``miss_radius_px``
+  (a failed attempt at that object); farther away it is a *miss*, counted per policy and
+  reported, but not attributed to any object.
+* Scenes are drawn until every policy has ``attempts_per_object`` attempts on every object
+  (or ``max_scenes_per_set`` is reached, which the report says); each object's first N
+  attempts in scene order are scored.
+* Policies: ``vision_based`` and ``bayesian`` (the paper's two: the same two-phase policy
+  with the vision-only network or the SCG), plus three references the paper lacks:
+  ``random`` (a random pixel of a random object, random angle), ``heuristic`` (the centroid
+  of a random object's pixels, fingers across its principal axis) and ``oracle`` (the best by
+  score of ``oracle_samples`` grasps on a random object, each simulated: the heuristic grasp
+  and ``oracle_samples - 1`` random ones, so the ceiling is never below the heuristic on the
+  same scene).
+  The reference policies pick their object uniformly so every object gets attempts.
+* No per-object tuning: one config for all objects.
+
+Outputs (``run_table1`` -> ``write_outputs``): ``table1.csv`` (one row per set, object and
+policy: attempts, successes, rate, Wilson 95 % interval), ``table1.md`` (our rates beside the
+paper's, relative improvement of Bayesian Grasp over the vision baseline), ``table1.png``
+(bar chart with intervals), ``table1_config.json`` (config, seeds, package versions) and
+``table1_attempts.csv`` (every attempt).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from sim.errors import InputError, UnknownNameError
+
+PAPER_POLICIES = ("vision_based", "bayesian")
+REFERENCE_POLICIES = ("random", "heuristic", "oracle")
+ALL_POLICIES = PAPER_POLICIES + REFERENCE_POLICIES
+SETS = ("known", "novel")
+SUCCESS_SCORE = 0.85
+TABLE1_JSON = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "table1.json"
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval for a binomial proportion (95 % by default); (nan, nan) for n = 0."""
+    if n == 0:
+        return float("nan"), float("nan")
+    if not 0 <= successes <= n:
+        raise ValueError(f"successes must be in [0, {n}], got {successes}")
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)
+    hi = 1.0 if successes == n else min(1.0, centre + half)
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class Table1Config:
+    """What a Table I run does; saved with its outputs.
+
+    attempts_per_object: N attempts scored per object and policy (paper: 50).
+    sets: object sets to run ("known", "novel"). policies: which of ALL_POLICIES.
+    oracle_samples: grasps simulated by the oracle per attempt. miss_radius_px: attribution
+    radius for attempts with nothing between the fingers. max_scenes_per_set: safety stop.
+    seed: master seed (scenes, policy draws and trial seeds derive from it).
+    """
+
+    attempts_per_object: int = 50
+    sets: tuple[str, ...] = SETS
+    policies: tuple[str, ...] = ALL_POLICIES
+    oracle_samples: int = 8
+    miss_radius_px: float = 30.0
+    max_scenes_per_set: int = 0  # 0: 6 x attempts_per_object x objects
+    seed: int = 0
+    grip_force_n: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.attempts_per_object, int) or self.attempts_per_object < 1:
+            raise InputError(f"attempts per object must be an integer >= 1, got {self.attempts_per_object!r}")
+        for s in self.sets:
+            if s not in SETS:
+                raise UnknownNameError(f"unknown object set {s!r}; valid: {', '.join(SETS)}")
+        if not self.sets:
+            raise InputError("at least one object set is needed")
+        for p in self.policies:
+            if p not in ALL_POLICIES:
+                raise UnknownNameError(f"unknown policy {p!r}; valid: {', '.join(ALL_POLICIES)}")
+        if not self.policies:
+            raise InputError("at least one policy is needed")
+        if not isinstance(self.oracle_samples, int) or self.oracle_samples < 1:
+            raise InputError(f"oracle samples must be an integer >= 1, got {self.oracle_samples!r}")
+        if not self.miss_radius_px >= 0:
+            raise InputError(f"miss radius must be >= 0 px, got {self.miss_radius_px!r}")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """One attempt: which scene, policy and grasp, to which object it counts, and its outcome."""
+
+    set_name: str
+    scene: int
+    policy: str
+    object_name: str  # '' for a miss
+    u_px: float
+    v_px: float
+    angle_deg: float
+    score: float
+    success: bool
+    grasped: bool
+    valid: bool
+    note: str = ""
+
+
+@dataclass
+class Table1Result:
+    config: Table1Config
+    attempts: list[Attempt] = field(default_factory=list)
+    objects: dict[str, tuple[str, ...]] = field(default_factory=dict)  # set -> object names
+    scenes_used: dict[str, int] = field(default_factory=dict)
+    shortfall: dict[str, dict[str, int]] = field(default_factory=dict)  # "set/policy" -> object -> missing
+
+    def scored(self, set_name: str, policy: str, obj: str) -> list[Attempt]:
+        """The first N valid attempts of ``policy`` at ``obj`` in scene order."""
+        n = self.config.attempts_per_object
+        rows = [a for a in self.attempts if a.set_name == set_name and a.policy == policy and a.object_name == obj and a.valid]
+        return rows[:n]
+
+    def rate(self, set_name: str, policy: str, obj: str) -> tuple[int, int]:
+        rows = self.scored(set_name, policy, obj)
+        return sum(a.success for a in rows), len(rows)
+
+    def misses(self, set_name: str, policy: str) -> int:
+        return sum(1 for a in self.attempts if a.set_name == set_name and a.policy == policy and not a.object_name)
+
+
+# --------------------------------------------------------------------------- reference policies
+def _object_pixels(mask: np.ndarray, k: int) -> np.ndarray:
+    """(n, 2) (u, v) pixels of object k (0-based) in the scene mask."""
+    vs, us = np.nonzero(mask == k + 1)
+    return np.stack([us, vs], axis=1).astype(float)
+
+
+def random_grasp(mask: np.ndarray, k: int, rng: np.random.Generator) -> tuple[float, float, float]:
+    """A random pixel of object k and a random angle in [0, 180)."""
+    px = _object_pixels(mask, k)
+    if len(px) == 0:
+        return float(rng.uniform(0, mask.shape[1] - 1)), float(rng.uniform(0, mask.shape[0] - 1)), float(rng.uniform(0, 180))
+    u, v = px[rng.integers(len(px))]
+    return float(u), float(v), float(rng.uniform(0.0, 180.0))
+
+
+def heuristic_grasp(mask: np.ndarray, k: int) -> tuple[float, float, float]:
+    """Centroid of object k's pixels, finger line across its principal axis (image moments)."""
+    px = _object_pixels(mask, k)
+    if len(px) == 0:
+        return (mask.shape[1] - 1) / 2, (mask.shape[0] - 1) / 2, 0.0
+    c = px.mean(axis=0)
+    d = px - c
+    cov = d.T @ d / len(d)
+    w, vecs = np.linalg.eigh(cov)
+    du, dv = vecs[:, np.argmax(w)]  # principal (long) axis in (u, v)
+    axis_deg = math.degrees(math.atan2(-dv, du))  # from +u towards -v
+    return float(c[0]), float(c[1]), float((axis_deg + 90.0) % 180.0)
+
+
+def attribute(mask: np.ndarray, names: Sequence[str], grasped: str, u: float, v: float, radius_px: float) -> str:
+    """The object an attempt counts for: the grasped one, else the nearest within radius, else ''."""
+    if grasped:
+        return grasped
+    best, best_d = "", float("inf")
+    for k, name in enumerate(names):
+        px = _object_pixels(mask, k)
+        if len(px):
+            dist = float(np.min(np.hypot(px[:, 0] - u, px[:, 1] - v)))
+            if dist < best_d:
+                best, best_d = name, dist
+    return best if best_d <= radius_px else ""
+
+
+# --------------------------------------------------------------------------- the run
+PolicyFn = Callable[[np.ndarray, np.random.Generator], tuple[float, float, float]]
+
+
+def set_objects(set_name: str, extra_novel: Sequence = ()) -> list[list]:
+    """Groups of at most 5 ObjectModels for one set; user meshes extend the novel set."""
+    from sim.objects.registry import get_object, object_names
+
+    objs = [get_object(n) for n in object_names(set_name)]
+    groups = [objs]
+    if set_name == "novel" and extra_novel:
+        extra = list(extra_novel)
+        groups += [extra[i : i + 5] for i in range(0, len(extra), 5)]
+    return groups
+
+
+def run_table1(
+    config: Table1Config,
+    learned: dict[str, PolicyFn] | None = None,
+    extra_novel: Sequence = (),
+    progress: bool = True,
+) -> Table1Result:
+    """Run Table I. ``learned`` maps "vision_based"/"bayesian" to callables (rgb, rng) -> grasp."""
+    from tqdm import tqdm
+
+    from bayesgrasp.metric import score_tactile
+    from sim import Cell, CellConfig, Grasp
+    from sim.errors import SimulationError
+
+    learned = dict(learned or {})
+    for p in config.policies:
+        if p in PAPER_POLICIES and p not in learned:
+            raise InputError(f"policy {p!r} needs trained networks (give the checkpoints), or leave it out")
+    cell_cfg = CellConfig()
+    cell_cfg = dataclasses.replace(cell_cfg, gripper=dataclasses.replace(cell_cfg.gripper, grip_force_n=config.grip_force_n))
+    result = Table1Result(config)
+    root = np.random.SeedSequence(config.seed)
+    set_seeds = dict(zip(SETS, root.spawn(len(SETS))))
+    n_target = config.attempts_per_object
+    for set_name in config.sets:
+        groups = set_objects(set_name, extra_novel)
+        result.objects[set_name] = tuple(o.name for g in groups for o in g)
+        group_seeds = set_seeds[set_name].spawn(len(groups))
+        scenes_total = 0
+        for gi, (objs, gseed) in enumerate(zip(groups, group_seeds)):
+            cell = Cell(objs, cell_cfg)
+            names = cell.object_names()
+            max_scenes = config.max_scenes_per_set or 6 * n_target * len(objs)
+            bar = tqdm(total=n_target * len(objs) * len(config.policies), desc=f"table1 {set_name}" + (f" group {gi + 1}" if gi else ""),
+                       unit="attempt", disable=not progress)
+            counts = {(p, n): 0 for p in config.policies for n in names}
+            scene_seq = gseed.spawn(max_scenes)
+            for s in range(max_scenes):
+                if all(c >= n_target for c in counts.values()):
+                    break
+                ss = scene_seq[s]
+                scene_seed, pol_seed, trial_seed = (int(x.generate_state(1)[0]) for x in ss.spawn(3))
+                try:
+                    scene = cell.new_scene(scene_seed)
+                except SimulationError:
+                    continue  # a placement that does not settle is skipped, deterministically
+                scenes_total += 1
+                rng_pol = np.random.default_rng(pol_seed)
+                target = int(rng_pol.integers(len(names)))  # the reference policies' object
+                grasps: list[tuple[str, tuple[float, float, float]]] = []
+                for p in config.policies:
+                    prng = np.random.default_rng([pol_seed, ALL_POLICIES.index(p)])
+                    if p in PAPER_POLICIES:
+                        grasps.append((p, learned[p](scene.rgb, prng)))
+                    elif p == "random":
+                        grasps.append((p, random_grasp(scene.object_mask, target, prng)))
+                    elif p == "heuristic":
+                        grasps.append((p, heuristic_grasp(scene.object_mask, target)))
+                    else:  # the heuristic grasp and oracle_samples - 1 random ones, best by simulation
+                        grasps.append(("oracle?", heuristic_grasp(scene.object_mask, target)))
+                        for _ in range(config.oracle_samples - 1):
+                            grasps.append(("oracle?", random_grasp(scene.object_mask, target, prng)))
+                recs = cell.run_trials([scene] * len(grasps), [Grasp(*g) for _, g in grasps], [trial_seed] * len(grasps))
+                scores = score_tactile(np.stack([r.tactile_counts for r in recs])).score
+                oracle_idx = [i for i, (p, _) in enumerate(grasps) if p == "oracle?"]
+                chosen = [i for i, (p, _) in enumerate(grasps) if p != "oracle?"]
+                if oracle_idx:
+                    valid_o = [i for i in oracle_idx if recs[i].valid] or oracle_idx
+                    best = max(valid_o, key=lambda i: scores[i])
+                    chosen.append(best)
+                for i in chosen:
+                    p = grasps[i][0] if grasps[i][0] != "oracle?" else "oracle"
+                    u, v, a = grasps[i][1]
+                    rec = recs[i]
+                    obj = attribute(scene.object_mask, names, rec.truth.grasped_object, u, v, config.miss_radius_px)
+                    sc = float(scores[i]) if rec.valid else float("nan")
+                    result.attempts.append(Attempt(
+                        set_name, scenes_total - 1, p, obj, float(u), float(v), float(a), sc,
+                        bool(rec.valid and sc > SUCCESS_SCORE), bool(rec.truth.grasped_object), bool(rec.valid),
+                        rec.invalid_reason,
+                    ))
+                    if obj and rec.valid and counts[(p, obj)] < n_target:
+                        counts[(p, obj)] += 1
+                        bar.update(1)
+            bar.close()
+            for p in config.policies:
+                missing = {n: n_target - counts[(p, n)] for n in names if counts[(p, n)] < n_target}
+                if missing:
+                    result.shortfall.setdefault(f"{set_name}/{p}", {}).update(missing)
+        result.scenes_used[set_name] = scenes_total
+    return result
+
+
+# --------------------------------------------------------------------------- outputs
+def _paper() -> dict:
+    try:
+        return json.loads(TABLE1_JSON.read_text())
+    except OSError:
+        return {}
+
+
+def summary_rows(result: Table1Result) -> list[dict]:
+    """One row per set, object and policy (plus the set average per policy)."""
+    paper = _paper().get("objects", {})
+    rows = []
+    for set_name, names in result.objects.items():
+        for p in result.config.policies:
+            rates = []
+            for obj in names:
+                k, n = result.rate(set_name, p, obj)
+                lo, hi = wilson_interval(k, n)
+                rate = k / n if n else float("nan")
+                rates.append(rate)
+                rows.append({
+                    "set": set_name, "object": obj, "policy": p, "attempts": n, "successes": k,
+                    "rate": rate, "wilson_low": lo, "wilson_high": hi,
+                    "paper_rate": paper.get(obj, {}).get(p, float("nan")) if p in PAPER_POLICIES else float("nan"),
+                })
+            k_all = sum(r["successes"] for r in rows if r["set"] == set_name and r["policy"] == p and r["object"] != "average")
+            n_all = sum(r["attempts"] for r in rows if r["set"] == set_name and r["policy"] == p and r["object"] != "average")
+            lo, hi = wilson_interval(k_all, n_all)
+            rows.append({
+                "set": set_name, "object": "average", "policy": p, "attempts": n_all, "successes": k_all,
+                "rate": float(np.nanmean(rates)) if rates else float("nan"), "wilson_low": lo, "wilson_high": hi,
+                "paper_rate": _paper().get("averages", {}).get(set_name, {}).get(p, float("nan")) if p in PAPER_POLICIES else float("nan"),
+            })
+    return rows
+
+
+def _pct(x: float) -> str:
+    return "-" if not np.isfinite(x) else f"{100 * x:.0f}"
+
+
+def markdown_table(result: Table1Result) -> str:
+    rows = summary_rows(result)
+    pols = result.config.policies
+    lines = []
+    for set_name in result.objects:
+        lines.append(f"### {set_name} objects ({result.config.attempts_per_object} attempts per object and policy; success = score > {SUCCESS_SCORE})\n")
+        head = ["object"] + [f"{p} % [95 % CI]" for p in pols]
+        if "bayesian" in pols and "vision_based" in pols:
+            head += ["improvement (bayes / vision - 1)", "paper vision %", "paper bayesian %", "paper improvement"]
+        lines.append("| " + " | ".join(head) + " |")
+        lines.append("|" + "---|" * len(head))
+        for obj in list(result.objects[set_name]) + ["average"]:
+            r = {p: next(x for x in rows if x["set"] == set_name and x["object"] == obj and x["policy"] == p) for p in pols}
+            cells = [obj if obj != "average" else "**average**"]
+            for p in pols:
+                x = r[p]
+                cells.append(f"{_pct(x['rate'])} [{_pct(x['wilson_low'])}-{_pct(x['wilson_high'])}] (n={x['attempts']})")
+            if "bayesian" in pols and "vision_based" in pols:
+                b, vb = r["bayesian"]["rate"], r["vision_based"]["rate"]
+                imp = (b / vb - 1) if np.isfinite(b) and np.isfinite(vb) and vb > 0 else float("nan")
+                pb, pv = r["bayesian"]["paper_rate"], r["vision_based"]["paper_rate"]
+                pimp = (pb / pv - 1) if np.isfinite(pb) and np.isfinite(pv) and pv > 0 else float("nan")
+                mark = "" if not np.isfinite(imp) or imp > 0 else " (no gain)"
+                cells += ["-" if not np.isfinite(imp) else f"{100 * imp:+.0f} %{mark}", _pct(pv), _pct(pb),
+                          "-" if not np.isfinite(pimp) else f"{100 * pimp:+.0f} %"]
+            lines.append("| " + " | ".join(cells) + " |")
+        misses = {p: result.misses(set_name, p) for p in pols}
+        lines.append("")
+        lines.append("Attempts with nothing between the fingers and no object within "
+                     f"{result.config.miss_radius_px:g} px (not attributed): "
+                     + ", ".join(f"{p} {m}" for p, m in misses.items()) + f". Scenes: {result.scenes_used.get(set_name, 0)}.")
+        short = {k: v for k, v in result.shortfall.items() if k.startswith(set_name + "/")}
+        if short:
+            lines.append("Shortfall (objects a policy did not reach N attempts on before the scene limit): "
+                         + "; ".join(f"{k}: {v}" for k, v in short.items()))
+        lines.append("")
+    return "\n".join(lines)
+
+
+def bar_chart(result: Table1Result, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = summary_rows(result)
+    pols = result.config.policies
+    sets = list(result.objects)
+    fig, axes = plt.subplots(len(sets), 1, figsize=(12, 3.6 * len(sets)), squeeze=False)
+    colours = {"vision_based": "#9e9e9e", "bayesian": "#1f77b4", "random": "#d62728", "heuristic": "#ff7f0e", "oracle": "#2ca02c"}
+    for ax, set_name in zip(axes[:, 0], sets):
+        objs = list(result.objects[set_name]) + ["average"]
+        x = np.arange(len(objs))
+        w = 0.8 / len(pols)
+        for j, p in enumerate(pols):
+            r = [next(x for x in rows if x["set"] == set_name and x["object"] == o and x["policy"] == p) for o in objs]
+            rate = np.array([q["rate"] for q in r])
+            lo = rate - np.array([q["wilson_low"] for q in r])
+            hi = np.array([q["wilson_high"] for q in r]) - rate
+            ax.bar(x + (j - (len(pols) - 1) / 2) * w, rate, w, yerr=[lo, hi], capsize=2, label=p, color=colours.get(p))
+            if p in PAPER_POLICIES:
+                pr = np.array([q["paper_rate"] for q in r])
+                ax.scatter(x + (j - (len(pols) - 1) / 2) * w, pr, marker="_", s=200, color="k", zorder=3,
+                           label="paper" if j == 0 else None)
+        ax.set_xticks(x, objs, rotation=20)
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel("success rate (score > 0.85)")
+        ax.set_title(f"Table I in simulation: {set_name} objects (bars: 95 % Wilson intervals; black ticks: paper)")
+        ax.legend(ncol=len(pols) + 1, fontsize=8, loc="upper left")
+    fig.tight_layout()
+    tmp = path.with_name(path.stem + ".part.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(path)
+
+
+def _atomic_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".part")
+    tmp.write_text(text)
+    tmp.replace(path)
+
+
+def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None) -> dict[str, Path]:
+    """Write table1.csv/.md/.png, table1_attempts.csv and table1_config.json into ``out_dir``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = {k: out_dir / f"table1{k}" for k in (".csv", ".md", ".png", "_attempts.csv", "_config.json")}
+    rows = summary_rows(result)
+    import io
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    w.writeheader()
+    w.writerows(rows)
+    _atomic_text(paths[".csv"], buf.getvalue())
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=[f.name for f in dataclasses.fields(Attempt)])
+    w.writeheader()
+    w.writerows(dataclasses.asdict(a) for a in result.attempts)
+    _atomic_text(paths["_attempts.csv"], buf.getvalue())
+    _atomic_text(paths[".md"], "# Table I in simulation\n\n" + markdown_table(result))
+    bar_chart(result, paths[".png"])
+    from bayesgrasp.provenance import package_versions
+
+    meta = {"config": result.config.to_dict(), "objects": result.objects, "scenes_used": result.scenes_used,
+            "shortfall": result.shortfall, "package_versions": package_versions(), **(extra or {})}
+    _atomic_text(paths["_config.json"], json.dumps(meta, indent=2))
+    return paths

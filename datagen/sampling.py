@@ -1,0 +1,121 @@
+"""Grasp candidates on and around an object of a scene, drawn from its image alone.
+
+The distribution (docs/design-notes/datagen.md) is defined in the image, from the object's
+pixels in ``/scenes/object_mask``: their centroid ``c``, principal (long) axis ``e1`` and
+minor axis ``e2`` (PCA), and half-extents ``L`` along ``e1`` and ``D`` along ``e2`` [px].
+
+Position, one of two modes:
+
+- "on" (probability ``1 - p_around``): ``c + t e1 + n e2`` with ``t ~ U(-L, L)`` (the whole
+  length, near and far from the centre of mass alike) and ``n ~ N(0, (lateral_sigma_frac D)^2)``.
+- "around" (probability ``p_around``): uniform over the oriented box of the object grown by
+  ``around_margin_px`` on every side: edges, ends and near misses (mostly failures).
+
+Angle (finger line), one of two modes:
+
+- "across" (probability ``1 - p_uniform_angle``): along ``e2`` (the fingers close across the
+  long axis) plus ``N(0, angle_sigma_deg^2)``;
+- "uniform" (probability ``p_uniform_angle``): ``U(0, 180)``, every SCG angle bin.
+
+u, v are clipped into the image and every value is rounded to float32 *before* the trial,
+so the stored grasp is exactly the grasp that was run.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim.errors import InputError
+
+
+@dataclass(frozen=True)
+class SamplingConfig:
+    """Parameters of the grasp-candidate distribution (see the module docstring).
+
+    p_around: probability of the "around" position mode. around_margin_px: growth of the
+    object's oriented box in that mode [px]. lateral_sigma_frac: sigma of the "on" mode's
+    offset across the object, as a fraction of its half-width. p_uniform_angle: probability
+    of a uniform angle. angle_sigma_deg: spread of the "across" angle [deg].
+    """
+
+    p_around: float = 0.15
+    around_margin_px: float = 25.0
+    lateral_sigma_frac: float = 0.35
+    p_uniform_angle: float = 0.25
+    angle_sigma_deg: float = 12.0
+
+    def __post_init__(self) -> None:
+        for name in ("p_around", "p_uniform_angle"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and 0.0 <= v <= 1.0):
+                raise InputError(f"sampling {name} must be in [0, 1], got {v!r}")
+        for name in ("around_margin_px", "lateral_sigma_frac", "angle_sigma_deg"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise InputError(f"sampling {name} must be a finite number >= 0, got {v!r}")
+
+
+@dataclass(frozen=True)
+class ObjectFrame:
+    """An object's footprint in the image: centroid (u, v) [px], unit axes, half-extents [px]."""
+
+    center_px: np.ndarray
+    major: np.ndarray
+    minor: np.ndarray
+    half_length_px: float
+    half_width_px: float
+
+
+def object_frame(mask: np.ndarray, label: int) -> ObjectFrame:
+    """PCA frame of the pixels ``mask == label``; InputError when the object is not visible."""
+    vs, us = np.nonzero(mask == label)
+    if len(us) < 3:
+        raise InputError(f"object {label - 1} is not visible in the scene image ({len(us)} pixels)")
+    pts = np.stack([us, vs], axis=1).astype(np.float64)
+    c = pts.mean(axis=0)
+    cov = np.cov((pts - c).T)
+    w, vecs = np.linalg.eigh(cov)
+    major = vecs[:, 1]
+    # fix the sign so the frame does not depend on eigh's choice
+    if major[0] < 0 or (major[0] == 0 and major[1] < 0):
+        major = -major
+    minor = np.array([-major[1], major[0]])
+    t = (pts - c) @ major
+    n = (pts - c) @ minor
+    half_len = max(float(np.max(np.abs(t))), 0.5)
+    half_wid = max(float(np.max(np.abs(n))), 0.5)
+    return ObjectFrame(c, major, minor, half_len, half_wid)
+
+
+def angle_of(direction_uv: np.ndarray) -> float:
+    """Finger-line angle [deg] in [0, 180) of an image direction (du, dv): from +u towards -v."""
+    return float(np.degrees(np.arctan2(-direction_uv[1], direction_uv[0])) % 180.0)
+
+
+def sample_grasps(
+    frame: ObjectFrame, k: int, rng: np.random.Generator, cfg: SamplingConfig, width_px: int, height_px: int
+) -> np.ndarray:
+    """(k, 3) float32 grasps (u_px, v_px, angle_deg), drawn as the module docstring says."""
+    around = rng.random(k) < cfg.p_around
+    t_on = rng.uniform(-frame.half_length_px, frame.half_length_px, k)
+    n_on = rng.normal(0.0, cfg.lateral_sigma_frac * frame.half_width_px, k)
+    m = cfg.around_margin_px
+    t_ar = rng.uniform(-frame.half_length_px - m, frame.half_length_px + m, k)
+    n_ar = rng.uniform(-frame.half_width_px - m, frame.half_width_px + m, k)
+    t = np.where(around, t_ar, t_on)
+    n = np.where(around, n_ar, n_on)
+    uv = frame.center_px[None] + t[:, None] * frame.major[None] + n[:, None] * frame.minor[None]
+    uniform = rng.random(k) < cfg.p_uniform_angle
+    across = angle_of(frame.minor)
+    a_across = across + rng.normal(0.0, cfg.angle_sigma_deg, k)
+    a_uniform = rng.uniform(0.0, 180.0, k)
+    angle = np.mod(np.where(uniform, a_uniform, a_across), 180.0)
+    out = np.empty((k, 3), dtype=np.float32)
+    out[:, 0] = np.clip(uv[:, 0], 0, width_px - 1)
+    out[:, 1] = np.clip(uv[:, 1], 0, height_px - 1)
+    out[:, 2] = angle
+    out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])  # float32 rounding of 179.99999
+    return out

@@ -1,0 +1,88 @@
+"""Schema version 1 of the VPT file (docs/dataset_schema.md) as data: the writer's one source.
+
+``SCENE_FIELDS`` / ``GRASP_FIELDS``: dataset name -> (dtype, shape of one row). ``STR`` marks a
+variable-length UTF-8 string dataset.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SCHEMA_VERSION = 1
+IMAGE_WIDTH_PX, IMAGE_HEIGHT_PX = 400, 300
+MAX_OBJECTS = 5
+STR = "str"
+GZIP_LEVEL = 4
+
+SCENE_FIELDS: dict[str, tuple[object, tuple[int, ...]]] = {
+    "rgb": (np.uint8, (IMAGE_HEIGHT_PX, IMAGE_WIDTH_PX, 3)),
+    "depth": (np.float32, (IMAGE_HEIGHT_PX, IMAGE_WIDTH_PX)),
+    "object_mask": (np.uint8, (IMAGE_HEIGHT_PX, IMAGE_WIDTH_PX)),
+    "object_names": (STR, ()),
+    "object_poses": (np.float64, (MAX_OBJECTS, 7)),
+    "seed": (np.int64, ()),
+}
+
+GRASP_FIELDS: dict[str, tuple[object, tuple[int, ...]]] = {
+    "scene_index": (np.int32, ()),
+    "u_px": (np.float32, ()),
+    "v_px": (np.float32, ()),
+    "angle_deg": (np.float32, ()),
+    "pose_world": (np.float64, (7,)),
+    "tactile_counts": (np.int32, (5, 5)),
+    "score": (np.float32, ()),
+    "class": (np.int8, ()),
+    "object_name": (STR, ()),
+    "lifted": (np.bool_, ()),
+    "drop_phase": (np.int8, ()),
+    "rotation_deg": (np.float32, (4,)),
+    "slide_mm": (np.float32, (4,)),
+    "valid": (np.bool_, ()),
+    "invalid_reason": (STR, ()),
+    "trial_seed": (np.int64, ()),
+}
+
+ROOT_ATTRS = (
+    "schema_version", "created_by", "config_json", "seed", "package_versions_json",
+    "image_width_px", "image_height_px", "complete",
+)
+
+GRASP_CHUNK_ROWS = 4096
+"""Rows per chunk of the ``/grasps`` datasets (scenes: one scene per chunk)."""
+
+
+def h5_dtype(dtype):
+    """The h5py dtype of a field (variable-length UTF-8 for ``STR``)."""
+    import h5py
+
+    return h5py.string_dtype("utf-8") if dtype is STR else np.dtype(dtype)
+
+
+def empty_rows(fields: dict, n: int) -> dict[str, np.ndarray]:
+    """Arrays for ``n`` rows of every field (strings as object arrays of '')."""
+    out = {}
+    for name, (dtype, shape) in fields.items():
+        if dtype is STR:
+            out[name] = np.full(n, "", dtype=object)
+        else:
+            out[name] = np.zeros((n, *shape), dtype=dtype)
+    return out
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of the packages that shape the content (stored as ``package_versions_json``)."""
+    import platform
+
+    import h5py
+    import mujoco
+
+    import bayesgrasp
+
+    return {
+        "bayesgrasp": bayesgrasp.__version__,
+        "h5py": h5py.__version__,
+        "hdf5": h5py.version.hdf5_version,
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }

@@ -1,0 +1,136 @@
+"""Compute one shard: place and image its scenes, sample grasps, run the trials batched, score.
+
+A ``ShardWorker`` lives in one process (or Ray actor) and keeps the compiled ``Cell`` of each
+object combination it has met, so a worker compiles each model once.
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from collections import OrderedDict
+from dataclasses import dataclass
+
+import numpy as np
+
+from datagen import schema
+from datagen.config import DatagenConfig
+from datagen.plan import SceneSpec, ShardSpec
+from datagen.sampling import object_frame, sample_grasps
+from sim.errors import InputError, SimulationError
+
+MAX_CACHED_CELLS = 16
+"""Compiled cells a worker keeps (object combinations; least recently used dropped)."""
+
+
+@dataclass(frozen=True)
+class ShardResult:
+    """The rows of one shard: ``scenes`` and ``grasps`` map field -> array (schema.py fields;
+    ``scene_index`` local to the shard). Also: wall time [s], trials run, the worker's peak
+    RSS [KiB] and the placement attempts that did not settle."""
+
+    index: int
+    scenes: dict
+    grasps: dict
+    wall_s: float
+    n_trials: int
+    peak_rss_kib: int
+    failed_placements: int
+
+    def class_counts(self) -> np.ndarray:
+        """(4,) valid grasps per class (failure, falling, slippery, stable)."""
+        g = self.grasps
+        return np.bincount(g["class"][g["valid"]].astype(np.int64), minlength=4)
+
+
+class ShardWorker:
+    """Computes shards of one config; see the module docstring."""
+
+    def __init__(self, cfg: DatagenConfig) -> None:
+        self.cfg = cfg
+        self._cells: OrderedDict[tuple[str, ...], object] = OrderedDict()
+
+    def _cell(self, names: tuple[str, ...]):
+        from sim import Cell
+        from sim.objects.registry import get_object
+
+        if names in self._cells:
+            self._cells.move_to_end(names)
+            return self._cells[names]
+        cell = Cell([get_object(n) for n in names], self.cfg.cell)
+        self._cells[names] = cell
+        while len(self._cells) > MAX_CACHED_CELLS:
+            self._cells.popitem(last=False)
+        return cell
+
+    def _settled_scene(self, cell, spec: SceneSpec):
+        """The first placement attempt that settles with the target visible; (scene, failures)."""
+        last = ""
+        for attempt in range(self.cfg.max_scene_attempts):
+            seed = spec.placement_seed(self.cfg.seed, attempt)
+            try:
+                scene = cell.new_scene(seed)
+                frame = object_frame(scene.object_mask, 1)
+                return scene, frame, attempt
+            except (SimulationError, InputError) as exc:
+                last = str(exc)
+        raise SimulationError(
+            f"scene {spec.index} ({', '.join(spec.object_names)}): no placement settled in "
+            f"{self.cfg.max_scene_attempts} attempts; last: {last}"
+        )
+
+    def run_shard(self, spec: ShardSpec) -> ShardResult:
+        from bayesgrasp.metric import score_tactile
+        from sim import Grasp
+
+        t0 = time.perf_counter()
+        cfg = self.cfg
+        cam = cfg.cell.camera
+        scenes = schema.empty_rows(schema.SCENE_FIELDS, len(spec.scenes))
+        scenes["object_poses"][:] = np.nan
+        grasps = schema.empty_rows(schema.GRASP_FIELDS, spec.n_grasps)
+        row, failed = 0, 0
+        for j, sc in enumerate(spec.scenes):
+            cell = self._cell(sc.object_names)
+            scene, frame, attempts = self._settled_scene(cell, sc)
+            failed += attempts
+            scenes["rgb"][j] = scene.rgb
+            scenes["depth"][j] = scene.depth
+            scenes["object_mask"][j] = scene.object_mask
+            scenes["object_names"][j] = _json_list(scene.object_names)
+            scenes["object_poses"][j, : len(scene.object_names)] = scene.object_poses
+            scenes["seed"][j] = scene.seed
+            uva = sample_grasps(frame, sc.n_grasps, sc.grasp_rng(cfg.seed), cfg.sampling, cam.width_px, cam.height_px)
+            seeds = sc.trial_seeds(cfg.seed)
+            recs = cell.run_trials(
+                [scene] * sc.n_grasps, [Grasp(float(u), float(v), float(a)) for u, v, a in uva], seeds, nthread=1
+            )
+            counts = np.stack([r.tactile_counts for r in recs]).astype(np.int32)
+            metric = score_tactile(counts)
+            sl = slice(row, row + sc.n_grasps)
+            grasps["scene_index"][sl] = j
+            grasps["u_px"][sl], grasps["v_px"][sl], grasps["angle_deg"][sl] = uva[:, 0], uva[:, 1], uva[:, 2]
+            grasps["pose_world"][sl] = np.stack([r.pose_world for r in recs])
+            grasps["tactile_counts"][sl] = counts
+            grasps["score"][sl] = metric.score
+            grasps["class"][sl] = metric.cls
+            grasps["object_name"][sl] = [r.truth.grasped_object for r in recs]
+            grasps["lifted"][sl] = [r.truth.lifted for r in recs]
+            grasps["drop_phase"][sl] = [r.truth.drop_phase for r in recs]
+            grasps["rotation_deg"][sl] = np.stack([r.truth.rotation_deg for r in recs])
+            grasps["slide_mm"][sl] = np.stack([r.truth.slide_mm for r in recs])
+            grasps["valid"][sl] = [r.valid for r in recs]
+            grasps["invalid_reason"][sl] = [r.invalid_reason for r in recs]
+            grasps["trial_seed"][sl] = seeds
+            row += sc.n_grasps
+        return ShardResult(
+            index=spec.index, scenes=scenes, grasps=grasps, wall_s=time.perf_counter() - t0,
+            n_trials=spec.n_grasps, peak_rss_kib=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+            failed_placements=failed,
+        )
+
+
+def _json_list(names) -> str:
+    import json
+
+    return json.dumps([str(n) for n in names])
