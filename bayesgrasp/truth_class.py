@@ -18,17 +18,20 @@ Rule, in this order (the first that applies):
   against row 0; ``Truth.slide_mm`` / ``Truth.rotation_deg``).
 - stable (3): held with slide and rotation within both thresholds.
 
-Thresholds (defaults; see docs/design-notes/metric_validation.md for the measurements):
+Thresholds (defaults; measurements in docs/design-notes/metric_validation.md):
 
 - ``slip_slide_mm`` = 5 mm. Soft contacts never fully stick: a pinched object creeps at
-  about 0.05-0.16 mm/s (facts.md; our hold measures 0.05-0.1 mm/s on centred grasps), which
-  over the ~4 s of the 4 actions is 0.2-0.6 mm, and the actions' accelerations add elastic
-  slip: grasps at the centre of mass of every known object slide 1.4-2.5 mm in total. 5 mm is
-  twice the largest of these, about 10x the creep floor, and 5/8 of the taxel pitch (8 mm),
-  the scale at which the strip sees a contact move.
-- ``slip_rotation_deg`` = 10 deg. Centred grasps rotate under 2 deg; grasps far off the
-  centre of mass pivot by 20-50 deg (the 300 g bar 50 mm off: 28 deg). 10 deg moves a point
-  at the pad's end (19 mm from its centre) by 3.3 mm, and the end of a 130 mm object by 11 mm.
+  about 0.05-0.16 mm/s (facts.md; our hold measures 0.03-0.07 mm/s on centred grasps of the
+  flashlight and the metal bar), which over the ~4 s of the 4 actions is 0.2-0.6 mm, and the
+  actions' accelerations add elastic slip: grasps within 15 mm of the centre of mass of the
+  flashlight, metal bar, screw and yogurt slide 1.3-2.4 mm in total. 5 mm is twice the
+  largest of these, 8x the creep floor, 5/8 of the taxel pitch (8 mm), and sits in the gap of
+  the measured distribution (of 252 held grasps, 201 slide under 3 mm, 15 slide 3-6 mm, 36
+  more).
+- ``slip_rotation_deg`` = 10 deg. Centred grasps rotate under 3 deg; grasps far off the
+  centre of mass pivot by 20-50 deg (the 300 g bar 50 mm off: 28 deg). 10 deg lies in the gap
+  of the distribution (19 of the 252 turn 5-10 deg, 174 less, 59 more), moves a point at the
+  pad's end (19 mm from its centre) by 3.3 mm and the end of a 130 mm object by 11 mm.
 """
 
 from __future__ import annotations

@@ -7,7 +7,8 @@ Prints and saves (``OUT/datagen_speed.json``):
   1 worker (in this process) and 2 worker processes, wall clock around the whole call;
 * the bare-physics bound: the same compiled model stepped by ``mujoco.batch.Batch.rollout``
   for the same number of physics steps per trial, no Python between steps, one thread,
-  (a) zero controls and (b) the trials' own open-loop controls (same contacts); the ratio
+  (a) zero controls and (b) the trials' own open-loop controls (same contacts), measured
+  before and after the end-to-end runs (the faster counts); the ratio
   of end-to-end trials/s to this bound (1 worker vs 1 thread; 2 workers vs 2 x the bound);
 * peak memory (maximum RSS) of a whole ``datagen.generate`` run in a fresh process for
   100 and for 1000 trials (``--quick``: 100 and 300): it must not grow with the trial count.
@@ -118,13 +119,17 @@ def run(quick: bool) -> dict:
     n_mem = (100, 300) if quick else (100, 1000)
     with tempfile.TemporaryDirectory(prefix="datagen_speed_") as tmp:
         folder = Path(tmp)
-        bare = bare_physics()
+        before = bare_physics()
         e2e = [end_to_end(n_speed, w, folder) for w in (1, 2)]
+        after = bare_physics()
         mem = [peak_memory(n, folder) for n in n_mem]
-    bound = bare["zero_control_trials_per_s"]
+    # the bound: the faster of the two measurements (before and after), per quantity
+    bare = {k: max(before[k], after[k]) for k in before}
+    bare["measured_before"], bare["measured_after"] = before, after
     for r in e2e:
-        r["ratio_to_bare_zero_control"] = r["trials_per_s"] / (r["workers"] * bound)
+        r["ratio_to_bare_zero_control"] = r["trials_per_s"] / (r["workers"] * bare["zero_control_trials_per_s"])
         r["ratio_to_bare_open_loop"] = r["trials_per_s"] / (r["workers"] * bare["open_loop_control_trials_per_s"])
+        r["ratio_to_run_trials"] = r["trials_per_s"] / (r["workers"] * bare["run_trials_trials_per_s"])
     return {
         "machine": platform.processor() or platform.machine(), "cpu_count": os.cpu_count(),
         "mujoco": mujoco.__version__, "objects": list(OBJECTS), "grasps_per_scene": GRASPS_PER_SCENE,
@@ -154,7 +159,8 @@ def main(argv: list[str] | None = None) -> int:
         label = f"datagen end to end, {r['workers']} worker(s), {r['trials']} trials"
         print(f"{label:<44}{r['trials_per_s']:>10.2f}{r['ratio_to_bare_zero_control']:>15.2f}"
               f"{r['ratio_to_bare_open_loop']:>18.2f}")
-    print("(ratios for 2 workers are against 2 x the one-thread bound)")
+    print("(bounds: the faster of two measurements, before and after the end-to-end runs; "
+          "ratios for 2 workers are against 2 x the one-thread bound)")
     for m in res["peak_memory"]:
         print(f"peak RSS, datagen.generate, 1 worker, {m['trials']:>5} trials: {m['peak_rss_mib']:7.0f} MiB"
               f"  ({m['wall_s']:.0f} s, file {m['file_mib']:.1f} MiB)")

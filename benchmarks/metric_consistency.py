@@ -43,11 +43,16 @@ from pathlib import Path
 
 import numpy as np
 
-from bayesgrasp.metric import CLASS_NAMES, DEFAULT_CONFIG, MetricConfig, score_tactile
+from bayesgrasp.metric import CLASS_NAMES, MetricConfig, score_tactile
 from bayesgrasp.truth_class import TruthClassConfig, truth_class
 from sim.errors import InputError, UnknownNameError, check_positive, check_range
 
-KNOWN_OBJECTS = ("flashlight", "metal_bar", "screw", "tennis_container", "yogurt")
+
+
+def _known_objects() -> tuple[str, ...]:
+    from sim.objects.registry import object_names
+
+    return tuple(object_names("known"))
 
 
 @dataclass(frozen=True)
@@ -82,7 +87,7 @@ class ConsistencyConfig:
     """
 
     preset: str = "paper"
-    objects: tuple[str, ...] = KNOWN_OBJECTS
+    objects: tuple[str, ...] = field(default_factory=_known_objects)
     grasps_per_object: int = 50
     max_time_s: float = 300.0
     check_interval_s: float = 0.25
@@ -119,6 +124,8 @@ PRESETS = {
     "paper": ConsistencyConfig(preset="paper", grasps_per_object=50, max_time_s=300.0),
     # a few minutes on 2 cores: 10 per object, 60 s of shaking
     "quick": ConsistencyConfig(preset="quick", grasps_per_object=10, max_time_s=60.0),
+    # the smoke test of `bayesgrasp reproduce --preset tiny`: 2 per object, 10 s of shaking
+    "tiny": ConsistencyConfig(preset="tiny", grasps_per_object=2, max_time_s=10.0),
 }
 
 
@@ -154,12 +161,12 @@ def sample_grasps(mask: np.ndarray, n: int, rng: np.random.Generator, sampling: 
 
 def _com_pixel(cell, scene) -> tuple[float, float]:
     """Pixel of object 0's centre of mass in the scene's global image."""
+    import mujoco
+
     from sim.camera import world_to_pixel
 
     pose = scene.object_poses[0]
     rot = np.zeros(9)
-    import mujoco
-
     mujoco.mju_quat2Mat(rot, pose[3:7])
     com = pose[:3] + rot.reshape(3, 3) @ np.asarray(cell.cm.objects[0].com_m)
     return world_to_pixel(cell.config.camera, com, 0.0)
@@ -173,7 +180,6 @@ def collect(config: ConsistencyConfig, seed: int, progress: bool = True) -> tupl
     from sim import Cell, CellConfig
     from sim.hogan import HoganConfig, run_hogan
     from sim.objects.registry import get_object
-    from sim.tactile import TactileConfig
 
     cell_cfg = CellConfig()
     if config.counts_per_n is not None:
@@ -338,6 +344,11 @@ def analyse(rows: list[dict]) -> dict:
         rho, p = float(rho), float(p)
     else:
         rho, p = float("nan"), float("nan")
+    lifted = t_ids != 0
+    if lifted.sum() >= 3 and np.ptp(score[lifted]) > 0 and np.ptp(hogan[lifted]) > 0:
+        rho_lifted = float(spearmanr(score[lifted], hogan[lifted])[0])
+    else:
+        rho_lifted = float("nan")
     per_object = {}
     for name in sorted({r["object"] for r in valid}):
         sel = [i for i, r in enumerate(valid) if r["object"] == name]
@@ -359,6 +370,7 @@ def analyse(rows: list[dict]) -> dict:
         "n_hogan_dropped": sum(1 for r in valid if r["dropped"]),
         "spearman_rho": rho,
         "spearman_p": p,
+        "spearman_rho_lifted": rho_lifted,  # the lifted grasps only (truth class not failure)
         "confusion_rows_truth_cols_metric": cm.tolist(),
         "class_names": list(CLASS_NAMES),
         "precision_recall": precision_recall(cm),
@@ -501,7 +513,8 @@ def print_summary(s: dict) -> None:
           f"simulated {s['simulated_s']:.0f} s = {s['sim_s_per_wall_s']:.0f} sim s per wall s")
     print(f"Hogan: {s['n_hogan_dropped']} dropped within the max time; {s['n_stability_notes']} with a "
           f"stability note; {s['n_hogan_truth_mismatch']} disagree with the truth about the first 4 actions")
-    print(f"Spearman rho (our score vs Hogan's metric): {s['spearman_rho']:.3f} (p = {s['spearman_p']:.2g})")
+    print(f"Spearman rho (our score vs Hogan's metric): {s['spearman_rho']:.3f} (p = {s['spearman_p']:.2g}); "
+          f"lifted grasps only: {s['spearman_rho_lifted']:.3f}")
     print(f"class agreement: accuracy {s['accuracy']:.3f}, balanced accuracy {s['balanced_accuracy']:.3f}, "
           f"macro F1 {s['macro_f1']:.3f}")
     print("confusion (rows truth, columns metric):", "  ".join(f"{n:>9}" for n in CLASS_NAMES))

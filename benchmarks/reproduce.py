@@ -53,6 +53,9 @@ class Preset:
 PRESETS = {
     "quick": Preset("quick", grasps_per_object=40, grasps_per_scene=10, train_args=("--quick",),
                     metric_preset="quick", table1_attempts=2, oracle_samples=4),
+    # the end-to-end smoke test (tests/test_reproduce.py): every stage, every output, in minutes
+    "tiny": Preset("tiny", grasps_per_object=6, grasps_per_scene=6,
+                   train_args=("--quick", "--epochs", "1"), metric_preset="tiny", table1_attempts=1, oracle_samples=2),
     "paper": Preset("paper", grasps_per_object=300, grasps_per_scene=10,
                     train_args=("--arch", "paper", "--epochs", "165"),
                     metric_preset="paper", table1_attempts=50, oracle_samples=8),
@@ -223,11 +226,18 @@ def write_report(out: Path, p: Preset, seed: int, ds: Path, evals: dict, metric:
     # dataset
     info = _read_json(ds / "info.json")
     lines += ["## 1. VPT dataset (Sec. III.B)", ""]
-    n = info.get("n_grasps") or info.get("grasps") or info.get("valid_grasps")
-    lines.append(f"{n if n is not None else '?'} grasps on the 5 known objects (paper: 5 x 300, 3000 after the 180 deg augmentation).")
-    cc = info.get("class_counts") or info.get("classes")
-    if cc:
-        lines.append(f"Class counts: `{json.dumps(cc)}`.")
+    n, nv = info.get("n_grasps"), info.get("n_valid")
+    lines.append(f"{n if n is not None else '?'} grasps on the 5 known objects, {nv if nv is not None else '?'} valid "
+                 "(paper: 5 x 300, 3000 after the 180 deg augmentation, which the reader applies here too).")
+    counts = info.get("counts") or {}
+    if counts:
+        classes = ("failure", "falling", "slippery", "stable")
+        lines += ["", "| object | " + " | ".join(classes) + " |", "|---|" + "---|" * len(classes)]
+        for obj, cc in counts.items():
+            lines.append(f"| {obj} | " + " | ".join(str(cc.get(c, 0)) for c in classes) + " |")
+        tot = {c: sum(cc.get(c, 0) for cc in counts.values()) for c in classes}
+        lines.append("| **all** | " + " | ".join(str(tot[c]) for c in classes) + " |")
+        lines.append("")
     for png in sorted((ds / "plots").glob("*.png")) if (ds / "plots").exists() else []:
         lines.append(f"![{png.stem}]({png.relative_to(out)})")
     lines.append("")
@@ -244,7 +254,7 @@ def write_report(out: Path, p: Preset, seed: int, ds: Path, evals: dict, metric:
     if isinstance(hold, list):
         for h in hold:
             if isinstance(h, dict):
-                hold_map[h.get("object")] = h.get("test_accuracy", h.get("accuracy"))
+                hold_map[h.get("object_name", h.get("object"))] = h.get("test_accuracy", h.get("accuracy"))
     elif isinstance(hold, dict):
         hold_map = {k: (v.get("test_accuracy") if isinstance(v, dict) else v) for k, v in hold.items()}
     for obj in ("screw", "yogurt", "tennis_container", "flashlight", "metal_bar"):
@@ -266,7 +276,8 @@ def write_report(out: Path, p: Preset, seed: int, ds: Path, evals: dict, metric:
             summ = _read_json(metric / cand)
             break
     rho = _find_acc(summ, "spearman_rho", "spearman", "rho")
-    lines.append(f"Spearman's rank correlation of our metric with Hogan's: {rho if rho is not None else '-'} "
+    rho_txt = f"{float(rho):.3f}" if isinstance(rho, (int, float)) else "-"
+    lines.append(f"Spearman's rank correlation of our metric with Hogan's: {rho_txt} "
                  "(the paper shows the agreement as Fig. 7, without a number).")
     for png in sorted(metric.rglob("*.png")):
         lines.append(f"![{png.stem}]({png.relative_to(out)})")

@@ -15,10 +15,15 @@ A few calibrations are re-simulated from scratch to check that the rescaled imag
 simulated ones, bit for bit. With ``noise_n`` > 0 the noise is drawn here (seeded), with the
 strip's distribution but not its draw order.
 
-Choice: the calibration with the highest balanced accuracy (mean per-class recall, so that
-the rare classes count as much as the common ones), among those that saturate (a taxel at
-1023) in at most ``max_saturated_fraction`` of the images; ties go to the value nearest the
-geometric middle of the tied range. Written to DIR (default ``results/tactile_calibration/PRESET``):
+Choice: *best* is the calibration with the highest balanced accuracy (mean per-class recall,
+so that rare classes count as much as common ones and the share of each class in our grasp
+distribution does not matter), among those that saturate (a taxel at 1023) in at most
+``max_saturated_fraction`` of the images; ties go to the value nearest the geometric middle of
+the tied range. The *reference* (the cell's current ``counts_per_n``) is replaced by the best
+only if a paired bootstrap over the trials (``bootstrap_resamples`` resamples) finds the best's
+balanced accuracy higher in at least ``min_confidence`` (95 %) of them: a calibration change
+re-labels every dataset and golden file, so it needs evidence, not a difference of a few
+grasps on a flat optimum. Written to DIR (default ``results/tactile_calibration/PRESET``):
 sweep.csv, sweep.png, trials.npz, grasps.csv, config.json, summary.json.
 
 Use a seed other than the consistency benchmark's so its agreement is measured on grasps the
@@ -28,7 +33,6 @@ calibration did not see (defaults: calibration seed 1, consistency seed 0).
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
 import math
 import time
@@ -66,16 +70,20 @@ class CalibrationConfig:
     max_saturated_fraction: largest share of images with a saturated taxel a candidate may have.
     resimulate: calibrations re-simulated from scratch to check the rescaling (plus the chosen).
     resimulate_trials: how many valid trials are re-simulated per calibration.
+    bootstrap_resamples: paired bootstrap resamples comparing the best with the reference.
+    min_confidence: share of resamples in which the best must beat the reference to replace it.
     """
 
     preset: str = "paper"
     trials: ConsistencyConfig = field(default_factory=lambda: ConsistencyConfig(
-        preset="calibration", grasps_per_object=50, max_time_s=0.25, check_interval_s=0.25))
+        preset="calibration", grasps_per_object=100, max_time_s=0.25, check_interval_s=0.25))
     counts_per_n_grid: tuple[float, ...] = DEFAULT_GRID
     noise_n: tuple[float, ...] = (0.0, 0.01)
     max_saturated_fraction: float = 0.01
     resimulate: tuple[float, ...] = (10.0, 80.0)
     resimulate_trials: int = 10
+    bootstrap_resamples: int = 2000
+    min_confidence: float = 0.95
 
     def __post_init__(self) -> None:
         if not self.counts_per_n_grid:
@@ -85,13 +93,18 @@ class CalibrationConfig:
         for v in self.noise_n:
             check_range("noise_n", v, 0.0, 10.0, "N")
         check_range("max_saturated_fraction", self.max_saturated_fraction, 0.0, 1.0)
+        check_range("min_confidence", self.min_confidence, 0.5, 1.0)
+        if not (isinstance(self.bootstrap_resamples, int) and self.bootstrap_resamples >= 100):
+            raise InputError(f"bootstrap_resamples must be an integer >= 100, got {self.bootstrap_resamples!r}")
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
 
 PRESETS = {
+    # 100 valid grasps per known object (500 in all), the protocol only: about 3 min on one core
     "paper": CalibrationConfig(preset="paper"),
+    # 20 per object: under a minute
     "quick": CalibrationConfig(preset="quick", trials=ConsistencyConfig(
         preset="calibration-quick", grasps_per_object=20, max_time_s=0.25, check_interval_s=0.25),
         resimulate_trials=5),
@@ -109,18 +122,39 @@ def counts_at(forces_n: np.ndarray, counts_per_n: float, noise_n: float = 0.0,
     return np.clip(np.rint(counts_per_n * f), 0, COUNTS_MAX).astype(np.int32)
 
 
-def evaluate(arr: dict, grid, noise_n: float, truth_cfg, metric_cfg, seed: int) -> list[dict]:
-    """One row per calibration: agreement, per-class recall/precision, saturation."""
+def classes_at(arr: dict, cpn: float, noise_n: float, truth_cfg, metric_cfg, seed: int):
+    """(truth class ids, metric class ids, counts) of the valid trials at one calibration."""
     valid = arr["valid"].astype(bool)
-    forces = arr["taxel_forces_n"][valid]
     t_ids = truth_class(arr["lifted"][valid].astype(bool), arr["drop_phase"][valid].astype(int),
                         arr["rotation_deg"][valid], arr["slide_mm"][valid], truth_cfg)
+    counts = counts_at(arr["taxel_forces_n"][valid], cpn, noise_n, np.random.default_rng(seed))
+    return t_ids, score_tactile(counts, metric_cfg).cls, counts
+
+
+def balanced_accuracy_boot(t_ids: np.ndarray, pred: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Balanced accuracy of each bootstrap resample (rows of ``idx``, indices into the trials)."""
+    t, p = t_ids[idx], pred[idx]
+    recalls = []
+    for k in range(4):
+        sup = (t == k).sum(axis=1)
+        hit = ((t == k) & (p == k)).sum(axis=1)
+        recalls.append(np.where(sup > 0, hit / np.maximum(sup, 1), np.nan))
+    return np.nanmean(np.stack(recalls), axis=0)
+
+
+def p_better(t_ids, pred_ref, pred_new, n_boot: int, seed: int) -> float:
+    """Share of paired bootstrap resamples in which ``pred_new`` has the higher balanced accuracy."""
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(len(t_ids), size=(n_boot, len(t_ids)))
+    return float(np.mean(balanced_accuracy_boot(t_ids, pred_new, idx) > balanced_accuracy_boot(t_ids, pred_ref, idx)))
+
+
+def evaluate(arr: dict, grid, noise_n: float, truth_cfg, metric_cfg, seed: int) -> list[dict]:
+    """One row per calibration: agreement, per-class recall/precision, saturation."""
     rows = []
     for cpn in grid:
-        rng = np.random.default_rng(seed)
-        counts = counts_at(forces, cpn, noise_n, rng)
-        m = score_tactile(counts, metric_cfg)
-        cm = confusion(t_ids, m.cls)
+        t_ids, pred, counts = classes_at(arr, cpn, noise_n, truth_cfg, metric_cfg, seed)
+        cm = confusion(t_ids, pred)
         ag = agreement(cm)
         row = {"counts_per_n": float(cpn), "noise_n": float(noise_n), **ag,
                "saturated_fraction": float(np.mean((counts >= COUNTS_MAX).any(axis=(-1, -2))))}
@@ -194,7 +228,7 @@ def plot_sweep(path: Path, rows: list[dict], chosen: float, default: float, titl
                 ax.plot(x, [r[f"recall_{name}"] for r in sel], lw=1, alpha=0.8, label=f"recall {name}")
             ax.plot(x, [r["saturated_fraction"] for r in sel], "r--", lw=1, label="saturated share")
     ax.axvline(chosen, color="g", lw=1, label=f"chosen {chosen:g}")
-    ax.axvline(default, color="b", lw=0.8, ls="--", label=f"previous default {default:g}")
+    ax.axvline(default, color="b", lw=0.8, ls="--", label=f"reference {default:g}")
     ax.set_xscale("log")
     ax.set_xlabel("counts_per_n [counts / N]")
     ax.set_ylim(-0.02, 1.02)
@@ -205,8 +239,12 @@ def plot_sweep(path: Path, rows: list[dict], chosen: float, default: float, titl
     plt.close(fig)
 
 
-def run(config: CalibrationConfig, seed: int, out: Path, reference_counts_per_n: float = 20.0,
+def run(config: CalibrationConfig, seed: int, out: Path, reference_counts_per_n: float | None = None,
         progress: bool = True) -> dict:
+    from sim import CellConfig
+
+    if reference_counts_per_n is None:
+        reference_counts_per_n = CellConfig().tactile.counts_per_n
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     rows, extra = collect(config.trials, seed, progress)
@@ -217,16 +255,23 @@ def run(config: CalibrationConfig, seed: int, out: Path, reference_counts_per_n:
     for nz in config.noise_n:
         sweep += evaluate(arr, grid, nz, config.trials.truth, config.trials.metric, seed)
     first = [r for r in sweep if r["noise_n"] == config.noise_n[0]]
-    pick = choose(first, config.max_saturated_fraction)
+    best = choose(first, config.max_saturated_fraction)
     ref = next(r for r in first if r["counts_per_n"] == float(reference_counts_per_n))
-    resim = resimulate(rows, arr, sorted(set(config.resimulate) | {pick["counts_per_n"]}),
+    args = (config.noise_n[0], config.trials.truth, config.trials.metric, seed)
+    t_ids, pred_ref, _ = classes_at(arr, ref["counts_per_n"], *args)
+    _, pred_best, _ = classes_at(arr, best["counts_per_n"], *args)
+    p = p_better(t_ids, pred_ref, pred_best, config.bootstrap_resamples, seed)
+    ref_ok = ref["saturated_fraction"] <= config.max_saturated_fraction
+    pick = best if (p >= config.min_confidence or not ref_ok) else ref
+    resim = resimulate(rows, arr, sorted(set(config.resimulate) | {pick["counts_per_n"], best["counts_per_n"]}),
                        config.resimulate_trials)
     cell_cpn = extra["cell_config"]["tactile"]["counts_per_n"]
     summary = {
         "preset": config.preset, "seed": seed,
         "n_valid": int(arr["valid"].sum()), "n_invalid": int((~arr["valid"].astype(bool)).sum()),
         "simulated_with_counts_per_n": cell_cpn,
-        "chosen": pick, "reference": ref,
+        "chosen": pick, "best": best, "reference": ref,
+        "p_best_better_than_reference": p, "min_confidence": config.min_confidence,
         "truth_counts": [int(v) for v in np.array(pick["confusion"].split(), int).reshape(4, 4).sum(axis=1)],
         "resimulated": resim,
         "wall_time_s": time.perf_counter() - t0, "simulation_wall_s": t_sim,
@@ -272,7 +317,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--preset", choices=sorted(PRESETS), default="quick", help="quick (default) or paper")
     p.add_argument("--out", default=None, help="output folder (default results/tactile_calibration/PRESET)")
     p.add_argument("--seed", type=int, default=1, help="master seed (default 1)")
-    p.add_argument("--reference", type=float, default=20.0, help="calibration to compare with (default 20)")
+    p.add_argument("--reference", type=float, default=None,
+                   help="calibration to compare with (default: the cell's current counts_per_n)")
     p.add_argument("--nthread", type=int, default=1, help="simulation threads (default 1)")
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.add_argument("--evaluate", metavar="DIR", default=None,
@@ -289,7 +335,10 @@ def main(argv: list[str] | None = None) -> int:
     print(f"valid trials {s['n_valid']} (invalid {s['n_invalid']}); truth classes "
           + ", ".join(f"{n} {c}" for n, c in zip(CLASS_NAMES, s["truth_counts"])))
     print("reference  " + _fmt(s["reference"]))
-    print("chosen     " + _fmt(s["chosen"]) + f"  (tied range {s['chosen']['tied_range']})")
+    print("best       " + _fmt(s["best"]) + f"  (tied range {s['best']['tied_range']})")
+    print(f"best beats the reference in {100 * s['p_best_better_than_reference']:.1f} % of paired bootstrap "
+          f"resamples (needed: {100 * s['min_confidence']:.0f} %)")
+    print(f"chosen: counts_per_n {s['chosen']['counts_per_n']:g}")
     for k, v in s["resimulated"].items():
         print(f"re-simulated at counts_per_n {k}: {v['checked']} trials, {v['mismatches']} tactile mismatches")
     print(f"wrote {out}/")

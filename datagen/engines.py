@@ -25,15 +25,50 @@ POLL_S = 1.0
 """How often an idle local worker checks that its parent is still alive [s]."""
 
 
+class Engine:
+    """A connected engine: ``map(specs)`` yields results as they finish; ``close()`` frees it.
+
+    Opening it (``open_engine``) does everything that can fail for a reason the user can fix
+    (Ray missing or unreachable) before the caller writes any file."""
+
+    def __init__(self, cfg: DatagenConfig, opts: RunOptions) -> None:
+        self.cfg, self.opts = cfg, opts
+        self._ray_started = False
+        if opts.engine == "ray":
+            self._ray_started = _ray_connect(opts)
+
+    def map(self, specs: list[ShardSpec]) -> Iterator[ShardResult]:
+        if not specs:
+            return iter(())
+        if self.opts.engine == "ray":
+            return _ray(self.cfg, specs, self.opts)
+        if self.opts.workers == 1:
+            return _inline(self.cfg, specs)
+        return _local(self.cfg, specs, min(self.opts.workers, len(specs)))
+
+    def close(self) -> None:
+        if self._ray_started:
+            import ray
+
+            ray.shutdown()
+            self._ray_started = False
+
+    def __enter__(self) -> "Engine":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def open_engine(cfg: DatagenConfig, opts: RunOptions) -> Engine:
+    """The engine of ``opts``, connected (see ``Engine``)."""
+    return Engine(cfg, opts)
+
+
 def run_shards(cfg: DatagenConfig, specs: list[ShardSpec], opts: RunOptions) -> Iterator[ShardResult]:
     """Compute ``specs`` with the engine of ``opts``; yields results as they finish."""
-    if not specs:
-        return iter(())
-    if opts.engine == "ray":
-        return _ray(cfg, specs, opts)
-    if opts.workers == 1:
-        return _inline(cfg, specs)
-    return _local(cfg, specs, min(opts.workers, len(specs)))
+    with open_engine(cfg, opts) as engine:
+        yield from engine.map(specs)
 
 
 def _inline(cfg: DatagenConfig, specs: list[ShardSpec]) -> Iterator[ShardResult]:
@@ -112,34 +147,57 @@ def _local(cfg: DatagenConfig, specs: list[ShardSpec], workers: int) -> Iterator
         results.close()
 
 
-def _ray(cfg: DatagenConfig, specs: list[ShardSpec], opts: RunOptions) -> Iterator[ShardResult]:
+RAY_PROBE_TIMEOUT_S = 5.0
+"""How long to wait for a TCP connection to a ``host:port`` Ray address before refusing it [s]."""
+
+
+def _probe(address: str) -> None:
+    """InputError when ``host:port`` (or ``ray://host:port``) accepts no TCP connection."""
+    import socket
+
+    target = address.split("://", 1)[-1]
+    host, sep, port = target.rpartition(":")
+    if not sep or not port.isdigit():
+        return  # "auto" and the like: Ray resolves them
+    try:
+        socket.create_connection((host, int(port)), timeout=RAY_PROBE_TIMEOUT_S).close()
+    except OSError as exc:
+        raise InputError(f"cannot reach the Ray cluster at --address {address}: {exc.strerror or exc}") from None
+
+
+def _ray_connect(opts: RunOptions) -> bool:
+    """Start or join Ray; True when this call started it (and must shut it down)."""
     try:
         import ray
-        from ray.util import ActorPool
     except ImportError:
         raise InputError("--engine ray needs Ray: pip install 'bayesgrasp[ray]'") from None
-    started = False
-    if not ray.is_initialized():
-        kw = {"address": opts.address} if opts.address else {"num_cpus": opts.workers}
-        try:
-            ray.init(include_dashboard=False, log_to_driver=False, configure_logging=False, **kw)
-        except (ConnectionError, ValueError, RuntimeError) as exc:
-            raise InputError(f"cannot start or reach Ray at {opts.address or 'a new local instance'}: {exc}") from None
-        started = True
+    if ray.is_initialized():
+        return False
+    if opts.address:
+        _probe(opts.address)
+    kw = {"address": opts.address} if opts.address else {"num_cpus": opts.workers}
     try:
-        actor_cls = ray.remote(num_cpus=1)(ShardWorker)
-        actors = [actor_cls.remote(cfg) for _ in range(min(opts.workers, len(specs)))]
-        pool = ActorPool(actors)
-        try:
-            yield from pool.map_unordered(lambda a, s: a.run_shard.remote(s), specs)
-        except ray.exceptions.RayTaskError as exc:
-            cause = exc.cause if hasattr(exc, "cause") else None
-            if isinstance(cause, BayesgraspError):
-                raise cause from None
-            raise
-        finally:
-            for a in actors:
-                ray.kill(a)
+        ray.init(include_dashboard=False, log_to_driver=False, **kw)
+    except (ConnectionError, ValueError, RuntimeError) as exc:
+        where = f"the Ray cluster at --address {opts.address}" if opts.address else "a local Ray instance"
+        raise InputError(f"cannot start or reach {where}: {str(exc).splitlines()[0]}") from None
+    return True
+
+
+def _ray(cfg: DatagenConfig, specs: list[ShardSpec], opts: RunOptions) -> Iterator[ShardResult]:
+    import ray
+    from ray.util import ActorPool
+
+    actor_cls = ray.remote(num_cpus=1)(ShardWorker)
+    actors = [actor_cls.remote(cfg) for _ in range(min(opts.workers, len(specs)))]
+    pool = ActorPool(actors)
+    try:
+        yield from pool.map_unordered(lambda a, s: a.run_shard.remote(s), specs)
+    except ray.exceptions.RayTaskError as exc:
+        cause = getattr(exc, "cause", None)
+        if isinstance(cause, BayesgraspError):
+            raise cause from None
+        raise
     finally:
-        if started:
-            ray.shutdown()
+        for a in actors:
+            ray.kill(a)

@@ -7,6 +7,7 @@ simulation, and nothing that exists is deleted unless ``overwrite`` is given.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import shutil
@@ -19,7 +20,7 @@ import numpy as np
 
 from datagen import shards
 from datagen.config import DatagenConfig, RunOptions, config_differences
-from datagen.engines import run_shards
+from datagen.engines import open_engine
 from datagen.plan import shard_specs
 from sim.errors import InputError
 
@@ -150,10 +151,6 @@ def generate(
         return Summary(out, cfg.n_scenes, cfg.n_grasps, int((~valid).sum()), tuple(int(c) for c in counts),
                        0, len(specs), 0, time.perf_counter() - t0, 0, 0, already_complete=True)
     sdir = shards.shard_dir(out)
-    sdir.mkdir(exist_ok=True)
-    _write_config(sdir, cfg)
-    for tmp in sdir.glob(f"*{shards.TMP_SUFFIX}"):
-        tmp.unlink()
     counts = np.zeros(4, dtype=np.int64)
     todo = []
     for spec in specs:
@@ -162,23 +159,29 @@ def generate(
             counts += shards.check_shard(path, cfg, spec)
         else:
             todo.append(spec)
-    done_grasps = cfg.n_grasps - sum(s.n_grasps for s in todo)
-    bar = _progress_bar(cfg.n_grasps, done_grasps, opts.progress)
-    bar.set_postfix_str(_class_text(counts), refresh=False)
     trials = peak = failed = 0
-    t_run = time.perf_counter()
-    try:
-        by_index = {s.index: s for s in todo}
-        for result in run_shards(cfg, todo, opts):
-            shards.write_shard(sdir, cfg, by_index[result.index], result)
-            counts += result.class_counts()
-            trials += result.n_trials
-            peak = max(peak, result.peak_rss_kib)
-            failed += result.failed_placements
-            bar.set_postfix_str(_class_text(counts), refresh=False)
-            bar.update(result.n_trials)
-    finally:
-        bar.close()
+    # Ray missing or unreachable: refused here, before any file is written; nothing to run: no engine
+    with open_engine(cfg, opts if todo else dataclasses.replace(opts, engine="local", workers=1, address=None)) as engine:
+        sdir.mkdir(exist_ok=True)
+        _write_config(sdir, cfg)
+        for tmp in sdir.glob(f"*{shards.TMP_SUFFIX}"):
+            tmp.unlink()
+        done_grasps = cfg.n_grasps - sum(s.n_grasps for s in todo)
+        bar = _progress_bar(cfg.n_grasps, done_grasps, opts.progress)
+        bar.set_postfix_str(_class_text(counts), refresh=False)
+        t_run = time.perf_counter()
+        try:
+            by_index = {s.index: s for s in todo}
+            for result in engine.map(todo):
+                shards.write_shard(sdir, cfg, by_index[result.index], result)
+                counts += result.class_counts()
+                trials += result.n_trials
+                peak = max(peak, result.peak_rss_kib)
+                failed += result.failed_placements
+                bar.set_postfix_str(_class_text(counts), refresh=False)
+                bar.update(result.n_trials)
+        finally:
+            bar.close()
     run_s = time.perf_counter() - t_run
     shards.merge(out, cfg, specs, sdir)
     import h5py

@@ -6,6 +6,7 @@ object combination it has met, so a worker compiles each model once.
 
 from __future__ import annotations
 
+import json
 import resource
 import time
 from collections import OrderedDict
@@ -97,7 +98,7 @@ class ShardWorker:
             scenes["rgb"][j] = scene.rgb
             scenes["depth"][j] = scene.depth
             scenes["object_mask"][j] = scene.object_mask
-            scenes["object_names"][j] = _json_list(scene.object_names)
+            scenes["object_names"][j] = json.dumps([str(n) for n in scene.object_names])
             scenes["object_poses"][j, : len(scene.object_names)] = scene.object_poses
             scenes["seed"][j] = scene.seed
             uva = sample_grasps(frame, sc.n_grasps, sc.grasp_rng(cfg.seed), cfg.sampling, cam.width_px, cam.height_px)
@@ -128,9 +129,3 @@ class ShardWorker:
             n_trials=spec.n_grasps, peak_rss_kib=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
             failed_placements=failed,
         )
-
-
-def _json_list(names) -> str:
-    import json
-
-    return json.dumps([str(n) for n in names])

@@ -28,7 +28,7 @@ import numpy as np
 from sim.camera import CameraConfig, image_angle_to_world_yaw, pixel_to_world
 from sim.errors import SimulationError, UnknownNameError
 from sim.gl import preload_conflicting_llvm
-from sim.gripper import GripperConfig
+from sim.gripper import STROKE_M, GripperConfig
 from sim.kinematics import ArmKinematics, top_down_rotation
 from sim.objects.model import ObjectModel
 from sim.placement import sample_placement
@@ -40,6 +40,7 @@ from sim.ur5 import UR5Config
 
 READS = ("lift",) + ACTIONS  # phase whose end is read into tactile rows 0..4
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+FLAT_SPAN_M = 0.003  # height span under a pad footprint below which the surface counts as flat
 
 
 @dataclass(frozen=True)
@@ -216,17 +217,51 @@ class Cell:
 
         x, y: the pixel deprojected with its depth (median of the 3 x 3 neighbourhood). z:
         ``grasp_depth_m`` below the surface seen there, but never lower than leaving the
-        fingertips ``fingertip_clearance_m`` above the table.
+        fingertips ``fingertip_clearance_m`` above the table, nor so low that a fingertip
+        lands on a flat surface under an open finger (read from the depth image over the two
+        pad footprints): the arm then stops with the fingertips just above it, as a planner
+        working from the depth image would, instead of ramming a finger into the object's
+        top (a real UR5 would answer that with a protective stop, MuJoCo's soft contacts
+        with centimetres of penetration). A sloped surface under a finger (the shoulder of
+        a lying cylinder: heights spanning more than ``FLAT_SPAN_M``) is left alone; there the
+        finger slides off and pushes the object aside, as a real one does.
         """
-        cam, proto = self.config.camera, self.config.protocol
+        cam, proto, grip = self.config.camera, self.config.protocol, self.config.gripper
         grasp.validate(cam.width_px, cam.height_px)
         u, v = int(round(grasp.u_px)), int(round(grasp.v_px))
         patch = scene.depth[max(0, v - 1) : v + 2, max(0, u - 1) : u + 2]
         depth = float(np.median(patch))
         p = pixel_to_world(cam, grasp.u_px, grasp.v_px, depth, 0.0)
-        z_min = self.config.gripper.pad_length_m / 2 + proto.fingertip_clearance_m
+        half_len = grip.pad_length_m / 2
+        z_min = half_len + proto.fingertip_clearance_m
         z = max(p[2] - proto.grasp_depth_m, z_min)
+        under = self._highest_under_fingers(scene.depth, grasp)
+        z = max(z, under + half_len + proto.fingertip_clearance_m)
         return np.array([p[0], p[1], z]), image_angle_to_world_yaw(grasp.angle_deg)
+
+    def _highest_under_fingers(self, depth: np.ndarray, grasp: Grasp) -> float:
+        """Highest flat surface [m above the table] under the two open fingers' pad footprints
+        (0 when both footprints see the table or a slope)."""
+        cam, grip = self.config.camera, self.config.gripper
+        px_per_m = 1.0 / (cam.mm_per_px_at_table * 1e-3)
+        a = np.deg2rad(grasp.angle_deg)
+        along = np.array([np.cos(a), -np.sin(a)])  # finger line in (u, v)
+        across = np.array([np.sin(a), np.cos(a)])
+        centre_off = (STROKE_M / 2 + grip.pad_thickness_m / 2) * px_per_m
+        h_along = grip.pad_thickness_m / 2 * px_per_m + 1.0
+        h_across = grip.pad_width_m / 2 * px_per_m
+        s_al = np.linspace(-h_along, h_along, 5)
+        s_ac = np.linspace(-h_across, h_across, 9)
+        highest = 0.0
+        for sign in (-1.0, 1.0):
+            c = np.array([grasp.u_px, grasp.v_px]) + sign * centre_off * along
+            pts = c + s_al[:, None, None] * along + s_ac[None, :, None] * across
+            uu = np.clip(np.round(pts[..., 0]).astype(int), 0, depth.shape[1] - 1)
+            vv = np.clip(np.round(pts[..., 1]).astype(int), 0, depth.shape[0] - 1)
+            h = cam.height_m - depth[vv, uu].astype(float)
+            if float(h.max() - h.min()) <= FLAT_SPAN_M:  # a flat surface under this finger
+                highest = max(highest, float(h.max()))
+        return highest
 
     def plan(self, scene: Scene, grasp: Grasp) -> tuple[Plan, np.ndarray]:
         pos, yaw = self.grasp_pose(scene, grasp)
@@ -255,9 +290,12 @@ class Cell:
                 for a, b in ((g1, g2), (g2, g1)):
                     if self._pad_side[a] >= 0 and self._geom_object[b] >= 0:
                         pad_contact[self._geom_object[b], self._pad_side[a]] = True
-            depth = -float(np.min(d.contact.dist[:ncon]))
+            deepest = int(np.argmin(d.contact.dist[:ncon]))
+            depth = -float(d.contact.dist[deepest])
             if depth > self.config.stability.max_penetration_m:
-                problem = f"contact penetration {depth * 1e3:.1f} mm exceeds {self.config.stability.max_penetration_m * 1e3:.1f} mm"
+                g1, g2 = (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, int(g)) or f"geom {g}" for g in geoms[deepest])
+                problem = (f"contact penetration {depth * 1e3:.1f} mm ({g1} / {g2}) exceeds "
+                           f"{self.config.stability.max_penetration_m * 1e3:.1f} mm")
         if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
             problem = "non-finite state (NaN or inf) in the simulation"
         else:

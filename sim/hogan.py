@@ -53,6 +53,7 @@ Cost (one core, CPU MuJoCo 4.0.1): see docs/design-notes/metric_validation.md.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import math
 import time
@@ -348,7 +349,7 @@ def _simulate(cell: Cell, scenes, plans, seeds, config: HoganConfig, nthread: in
                 break
             b = pos + check_steps
         else:
-            b = next(x for x in bounds if x > pos)
+            b = bounds[bisect.bisect_right(bounds, pos)]
         idx = np.arange(pos, b) % cycle_steps
         batch.rollout(b - pos, control=cycle[active][:, idx], record=record, ids=active)
         still = []

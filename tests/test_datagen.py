@@ -198,12 +198,13 @@ def test_two_workers_give_the_same_file(base, tmp_path):
 
 def test_ray_gives_the_same_file(base, tmp_path):
     ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    try:
-        out = tmp_path / "ray.h5"
+    out = tmp_path / "ray.h5"
+    try:  # the engine starts a local Ray instance with num_cpus = workers, and shuts it down
         generate(CFG, out, RunOptions(engine="ray", workers=2, progress=False))
+        assert not ray.is_initialized()
     finally:
-        ray.shutdown()
+        if ray.is_initialized():
+            ray.shutdown()
     assert_same_content(base, out)
 
 
@@ -333,6 +334,8 @@ def test_bad_input_is_one_line_exit_2_and_nothing_is_written(tmp_path, capsys):
         (["--objects", "screw", "--grasps-per-object", "0"], "grasps_per_object must be an integer >= 1, got 0"),
         (["--objects", "screw", "--grasps-per-object", "2", "--engine", "local", "--address", "1.2.3.4:6379"],
          "--address is only used with --engine ray"),
+        (["--objects", "screw", "--grasps-per-object", "2", "--engine", "ray", "--address", "127.0.0.1:1"],
+         "Ray"),  # "cannot reach the Ray cluster at --address 127.0.0.1:1: ..." (or: Ray not installed)
     ]
     for args, msg in cases:
         code, _, err = run_cli(capsys, ["datagen", *args, "--out", str(out)])

@@ -1,7 +1,9 @@
 """Golden simulated trials (tests/golden/sim_cases.json): rerun each, compare bit for bit.
 
-A failure prints every case that changed, with the expected and the new tactile image side by
-side (changed counts marked ``*``), and the metric and truth fields that moved. If the change
+Tactile images and metric results must match exactly; the truth's floats (rotation, slide,
+creep, stored rounded to 4 decimals) within 0.01. A failure prints every case that changed,
+with the expected and the new tactile image side by side (changed counts marked ``*``), and
+the metric and truth fields that moved. If the change
 is intended, regenerate the file (the command is in tests/golden/make_sim_cases.py) and
 review the diff of the JSON. About 4 s.
 """
@@ -18,6 +20,7 @@ import pytest
 GOLDEN_DIR = Path(__file__).parent / "golden"
 GOLDEN = GOLDEN_DIR / "sim_cases.json"
 REGENERATE = ".venv/bin/python tests/golden/make_sim_cases.py tests/golden/sim_cases.json"
+TRUTH_TOL = 0.01  # [deg, mm, mm/s]: far below any threshold of the truth classes (5 mm, 10 deg)
 
 sys.path.insert(0, str(GOLDEN_DIR))
 import make_sim_cases  # noqa: E402
@@ -61,9 +64,19 @@ def _case_diff(want: dict, got: dict) -> list[str]:
         if want[key] != got[key]:
             out.append(f"  {key}: expected {want[key]!r}, got {got[key]!r}")
     for key, a in want["truth"].items():
-        if got["truth"][key] != a:
+        if not _truth_close(a, got["truth"][key]):
             out.append(f"  truth.{key}: expected {a!r}, got {got['truth'][key]!r}")
     return out
+
+
+def _truth_close(a, b) -> bool:
+    """Truth fields: booleans, ints and names exactly; floats (stored rounded to 4 decimals:
+    deg, mm, mm/s) within TRUTH_TOL, since a last-bit change can flip the 4th decimal."""
+    if isinstance(a, list):
+        return isinstance(b, list) and len(a) == len(b) and all(_truth_close(x, y) for x, y in zip(a, b))
+    if isinstance(a, float) and isinstance(b, float):
+        return abs(a - b) <= TRUTH_TOL
+    return a == b and type(a) is type(b)
 
 
 def test_simulated_trials_reproduce_their_golden_results(golden, rerun):

@@ -24,7 +24,7 @@ from benchmarks.metric_consistency import (
     run as run_consistency,
     sample_grasps,
 )
-from benchmarks.tactile_calibration import counts_at
+from benchmarks.tactile_calibration import choose, counts_at, p_better
 from sim import Cell, CellConfig, Grasp
 from sim.camera import world_to_pixel
 from sim.errors import InputError
@@ -227,3 +227,18 @@ def test_benchmark_end_to_end_writes_outputs_with_config_and_seed(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["n_valid"] == s["n_valid"] and sum(map(sum, summary["confusion_rows_truth_cols_metric"])) == s["n_valid"]
     assert s["n_valid"] + s["n_invalid"] == s["attempts_per_object"]["box"]
+
+
+def test_calibration_choice_needs_bootstrap_evidence():
+    rng = np.random.default_rng(0)
+    truth = rng.integers(0, 4, 400)
+    perfect = truth.copy()
+    noisy = np.where(rng.random(400) < 0.3, (truth + 1) % 4, truth)
+    assert p_better(truth, noisy, perfect, 500, 0) == 1.0
+    assert p_better(truth, perfect, noisy, 500, 0) == 0.0
+    assert p_better(truth, noisy, noisy, 500, 0) == 0.0  # equal is not better
+    rows = [{"counts_per_n": c, "balanced_accuracy": b, "saturated_fraction": sat}
+            for c, b, sat in ((10.0, 0.80, 0.0), (18.0, 0.85, 0.0), (20.0, 0.85, 0.0), (22.0, 0.85, 0.0),
+                              (40.0, 0.90, 0.5))]
+    best = choose(rows, max_saturated_fraction=0.01)  # 40 saturates; 18, 20 and 22 tie
+    assert best["counts_per_n"] == 20.0 and best["tied_range"] == [18.0, 22.0]

@@ -1,0 +1,63 @@
+"""``bayesgrasp reproduce --preset tiny``: every stage end to end, real simulation and training (~2 min)."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+
+from bayesgrasp.cli import main
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce") / "tiny"
+    assert main(["reproduce", "--preset", "tiny", "--out", str(out)]) == 0
+    return out
+
+
+def test_every_output_file_is_written(tiny_run):
+    out = tiny_run
+    for rel in ("report.md", "dataset/vpt.h5", "dataset/info.json", "eval_scg/report.json",
+                "eval_vision/report.json", "eval_gre/report.json", "models/gre/model.pt", "models/scg/model.pt",
+                "models/vision/model.pt", "metric/summary.json", "metric/scatter.png", "metric/confusion.csv",
+                "table1/table1.md", "table1/table1.csv", "table1/table1.png", "table1/table1_config.json"):
+        assert (out / rel).is_file(), rel
+    report = (out / "report.md").read_text()
+    for png in [line.split("](")[1].rstrip(")") for line in report.splitlines() if line.startswith("![")]:
+        assert (out / png).is_file(), png  # every embedded plot exists
+
+
+def test_report_numbers_match_the_stage_outputs(tiny_run):
+    out = tiny_run
+    report = (out / "report.md").read_text()
+    scg = json.loads((out / "eval_scg/report.json").read_text())
+    assert f"| known objects, test | {100 * scg['test_accuracy']:.0f} % | 86 % |" in report
+    for h in scg["holdout"]:
+        assert f"| held out: {h['object_name']} | {100 * h['test_accuracy']:.0f} %" in report
+    rho = json.loads((out / "metric/summary.json").read_text())
+    assert "Spearman's rank correlation" in report
+    with open(out / "table1/table1.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {r["set"] for r in rows} == {"known", "novel"}
+    table_md = (out / "table1/table1.md").read_text()
+    for r in rows:
+        if r["object"] != "average" and int(r["attempts"]) > 0:
+            assert 0 <= int(r["successes"]) <= int(r["attempts"]) <= 1
+    assert table_md.split("\n", 2)[2].strip() in report  # the report embeds the table unchanged
+    assert isinstance(rho, dict)
+
+
+def test_a_second_run_reuses_every_stage(tiny_run, capsys):
+    before = {p: p.stat().st_mtime_ns for p in tiny_run.rglob("stage.json")}
+    assert main(["reproduce", "--preset", "tiny", "--out", str(tiny_run)]) == 0
+    out = capsys.readouterr().out
+    assert out.count("reused (inputs unchanged") == 7
+    assert {p: p.stat().st_mtime_ns for p in tiny_run.rglob("stage.json")} == before
+
+
+def test_unknown_preset_is_exit_2(tmp_path, capsys):
+    assert main(["reproduce", "--preset", "huge", "--out", str(tmp_path / "r")]) == 2
+    assert "unknown preset 'huge'; valid: quick, tiny, paper" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
