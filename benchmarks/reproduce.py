@@ -51,8 +51,8 @@ class Preset:
 
 
 PRESETS = {
-    "quick": Preset("quick", grasps_per_object=40, grasps_per_scene=10, train_args=("--quick",),
-                    metric_preset="quick", table1_attempts=2, oracle_samples=4),
+    "quick": Preset("quick", grasps_per_object=80, grasps_per_scene=10, train_args=("--quick",),
+                    metric_preset="quick", table1_attempts=4, oracle_samples=4),
     # the end-to-end smoke test (tests/test_reproduce.py): every stage, every output, in minutes
     "tiny": Preset("tiny", grasps_per_object=6, grasps_per_scene=6,
                    train_args=("--quick", "--epochs", "1"), metric_preset="tiny", table1_attempts=1, oracle_samples=2),

@@ -26,7 +26,7 @@ import mujoco.batch
 import numpy as np
 
 from sim.camera import CameraConfig, image_angle_to_world_yaw, pixel_to_world
-from sim.errors import SimulationError, UnknownNameError
+from sim.errors import SimulationError
 from sim.gl import preload_conflicting_llvm
 from sim.gripper import STROKE_M, GripperConfig
 from sim.kinematics import ArmKinematics, top_down_rotation
@@ -263,6 +263,24 @@ class Cell:
                 highest = max(highest, float(h.max()))
         return highest
 
+    def plan_all(self, scenes, grasps) -> tuple[list[Plan | None], list[np.ndarray], list[str]]:
+        """Plans, TCP poses (7,) and failure reasons ('' when planned) of many grasps; a grasp
+        that cannot be planned (IK, speed limit) gets plan None, a NaN pose and its reason."""
+        plans: list[Plan | None] = []
+        poses: list[np.ndarray] = []
+        reasons: list[str] = []
+        for sc, g in zip(scenes, grasps):
+            try:
+                plan, pose = self.plan(sc, g)
+            except SimulationError as exc:
+                plan, pose, reason = None, np.full(7, np.nan), f"planning failed: {exc}"
+            else:
+                reason = ""
+            plans.append(plan)
+            poses.append(pose)
+            reasons.append(reason)
+        return plans, poses, reasons
+
     def plan(self, scene: Scene, grasp: Grasp) -> tuple[Plan, np.ndarray]:
         pos, yaw = self.grasp_pose(scene, grasp)
         plan = plan_trial(self.kin, self.q_home, pos, yaw, self.config.protocol, self.config.gripper, self.control_dt_s)
@@ -328,18 +346,7 @@ class Cell:
             raise ValueError("scenes, grasps and seeds must have the same length")
         t_wall = time.perf_counter()
         n = len(grasps)
-        plans: list[Plan | None] = []
-        poses, reasons = [], []
-        for sc, g in zip(scenes, grasps):
-            try:
-                plan, pose = self.plan(sc, g)
-                plans.append(plan)
-                poses.append(pose)
-                reasons.append("")
-            except SimulationError as exc:
-                plans.append(None)
-                poses.append(np.full(7, np.nan))
-                reasons.append(f"planning failed: {exc}")
+        plans, poses, reasons = self.plan_all(scenes, grasps)
         ok = [i for i in range(n) if plans[i] is not None]
         records: list[TrialRecord | None] = [None] * n
         for i in range(n):

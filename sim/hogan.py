@@ -65,7 +65,7 @@ import numpy as np
 
 from sim.cell import READS, Cell, _Read
 from sim.errors import InputError, SimulationError, check_positive, check_range
-from sim.protocol import ACTIONS, Plan
+from sim.protocol import ACTIONS
 from sim.record import Grasp, Scene, TrialRecord
 from sim.scene import strip_sensor_block
 from sim.tactile import contact_loads, taxel_forces
@@ -209,18 +209,7 @@ def run_hogan(
         )
     t_wall = time.perf_counter()
     n = len(grasps)
-    plans: list[Plan | None] = []
-    poses, reasons = [], []
-    for sc, g in zip(scenes, grasps):
-        try:
-            plan, pose = cell.plan(sc, g)
-            plans.append(plan)
-            poses.append(pose)
-            reasons.append("")
-        except SimulationError as exc:
-            plans.append(None)
-            poses.append(np.full(7, np.nan))
-            reasons.append(f"planning failed: {exc}")
+    plans, poses, reasons = cell.plan_all(scenes, grasps)
     results: list[HoganResult | None] = [None] * n
     nan55 = np.full((5, 5), np.nan)
     for i in range(n):

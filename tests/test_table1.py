@@ -126,3 +126,30 @@ def test_cli_bad_input_exit_2(tmp_path, capsys):
     assert main(["table1", "--out", str(tmp_path / "t"), "--models", str(tmp_path), "--policies", "bayesian"]) == 2
     assert "missing checkpoint(s)" in capsys.readouterr().err
     assert not (tmp_path / "t").exists()
+
+
+def test_novel_mesh_folder_adds_user_meshes_to_the_novel_set(tmp_path, capsys):
+    import trimesh
+
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    trimesh.creation.box(extents=(60.0, 40.0, 30.0)).export(folder / "brick.stl")  # millimetres
+    (folder / "manifest.json").write_text(json.dumps({"brick.stl": {"mass_g": 120, "scale": 0.001}}))
+    from bayesgrasp.cli.table1 import load_novel_meshes
+
+    objs = load_novel_meshes(folder)
+    assert [o.name for o in objs] == ["brick"] and abs(objs[0].mass_kg - 0.120) < 1e-9
+    out = tmp_path / "t1"
+    assert main(["table1", "--out", str(out), "--sets", "novel", "--policies", "heuristic", "--attempts", "1",
+                 "--novel-mesh", str(folder), "--no-progress"]) == 0
+    with open(out / "table1.csv") as fh:
+        rows = [r for r in csv.DictReader(fh) if r["object"] == "brick"]
+    assert len(rows) == 1 and rows[0]["attempts"] == "1"
+    meta = json.loads((out / "table1_config.json").read_text())
+    assert "brick" in meta["objects"]["novel"] and meta["novel_mesh"] == str(folder)
+    # a bad manifest is one line, exit 2
+    (folder / "manifest.json").write_text(json.dumps({"brick.stl": {"scale": 0.001}}))
+    capsys.readouterr()
+    assert main(["table1", "--out", str(tmp_path / "t2"), "--sets", "novel", "--policies", "heuristic",
+                 "--novel-mesh", str(folder)]) == 2
+    assert "entry 'brick.stl' needs a mass_g" in capsys.readouterr().err

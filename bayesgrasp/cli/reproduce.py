@@ -12,9 +12,9 @@ objects), train and evaluate the SCG (known split and leave-one-object-out), the
 baseline and the GRE, run the metric-consistency benchmark (our metric vs Hogan's, and vs the
 simulator's truth) and Table I in simulation with both policies and three references.
 
---preset quick finishes within about 15 minutes on 2 CPU cores (40 grasps per object,
-compact networks, 2 attempts per object and policy): enough to see the comparison, not to
-resolve it. --preset paper uses the paper's sizes (300 grasps per object, VGG-16/ResNet-50,
+--preset quick finishes within 15 minutes on 2 CPU cores (about 9 measured: 80 grasps per
+object, compact networks, 4 attempts per object and policy): enough to see the comparison,
+not to resolve it (its 95 % intervals are wide). --preset paper uses the paper's sizes (300 grasps per object, VGG-16/ResNet-50,
 165 epochs, 50 attempts per object); it needs a GPU for the training to finish in a day.
 Stages already done with the same inputs are reused; --force reruns them."""
 
