@@ -94,6 +94,7 @@ class CellModel:
     scene: SceneConfig
     physics: PhysicsConfig
     ur5: UR5Config = field(default_factory=UR5Config)
+    spec: mujoco.MjSpec | None = None  # the compiled spec (``spec.to_xml()`` exports MJCF)
 
 
 def _add_object(spec: mujoco.MjSpec, obj: ObjectModel, i: int) -> None:
@@ -227,7 +228,7 @@ def build_cell_model(
 
     model = spec.compile()
     index = _resolve(model, len(objects), tuple(o.name for o in objects))
-    return CellModel(model, index, objects, gripper, tactile, camera, scene, physics, ur5)
+    return CellModel(model, index, objects, gripper, tactile, camera, scene, physics, ur5, spec)
 
 
 def _resolve(model: mujoco.MjModel, n_obj: int, names: tuple[str, ...]) -> CellIndex:
