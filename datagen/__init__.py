@@ -6,6 +6,7 @@
     summary = generate(cfg, "vpt.h5", RunOptions(workers=2))
 
 The file follows docs/dataset_schema.md and loads with ``bayesgrasp.vpt.load_vpt``; the
-command line is ``bayesgrasp datagen`` / ``bayesgrasp dataset info``. Design:
+command line is ``bayesgrasp datagen`` / ``bayesgrasp dataset info``. User meshes:
+``DatagenConfig(objects=(), meshes=(MeshSpec.from_file("part.stl", 120, scale=0.001),), ...)``. Design:
 docs/design-notes/datagen.md.
 """

@@ -11,6 +11,7 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from datagen.sampling import SamplingConfig
 from sim import CellConfig
@@ -29,12 +30,90 @@ def _check_int(name: str, value, low: int, high: int | None = None) -> None:
         raise InputError(f"{name} must be an integer {allowed}, got {value!r}")
 
 
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """A user mesh as an object of the dataset (issue 3): everything needed to rebuild it.
+
+    name: the object's name (from the file stem, as ``load_user_mesh`` makes it). path: the
+    absolute path it was read from. sha256: of the file's bytes. mass_g, scale: as given to
+    ``load_user_mesh``. data: the file's bytes (not in ``to_dict``): workers (processes, Ray
+    actors on other machines) rebuild the model from them, so they need no shared file system
+    and always build what was hashed. Make one with ``MeshSpec.from_file``.
+    """
+
+    name: str
+    path: str
+    sha256: str
+    mass_g: float
+    scale: float = 1.0
+    data: bytes = field(default=b"", repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.data, bytes) or not self.data:
+            raise InputError(f"mesh {self.name!r}: data must hold the file's bytes (use MeshSpec.from_file)")
+        if _sha256(self.data) != self.sha256:
+            raise InputError(f"mesh {self.name!r}: sha256 does not match its data")
+
+    @classmethod
+    def from_file(cls, path: str | Path, mass_g: float, scale: float = 1.0) -> "MeshSpec":
+        """Read, check and hash the mesh file ``path``; InputError (one line) when it is bad.
+
+        The mesh is loaded once here (``load_user_mesh``: missing, unreadable, empty, not
+        watertight, wrong size...), so a bad mesh is refused before any simulation."""
+        from sim.objects.user_mesh import load_user_mesh
+
+        model = load_user_mesh(path, mass_g, scale=scale)
+        try:
+            data = Path(path).read_bytes()
+        except OSError as exc:
+            raise InputError(f"cannot read mesh file {path}: {exc.strerror or exc}") from None
+        return cls(name=model.name, path=str(Path(path).expanduser().resolve()), sha256=_sha256(data),
+                   mass_g=float(mass_g), scale=float(scale), data=data)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "MeshSpec":
+        """The spec stored in a file's ``config_json``, with the bytes read again from ``path``.
+
+        InputError when the file is gone or its content is not the one hashed then."""
+        path = Path(d["path"])
+        try:
+            data = path.read_bytes()
+        except OSError as exc:
+            raise InputError(f"mesh file {path} of object {d['name']!r} cannot be read: {exc.strerror or exc}") from None
+        if _sha256(data) != d["sha256"]:
+            raise InputError(f"mesh file {path} of object {d['name']!r} changed since the dataset was made (sha256 differs)")
+        return cls(name=d["name"], path=str(path), sha256=d["sha256"], mass_g=float(d["mass_g"]),
+                   scale=float(d["scale"]), data=data)
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "path": self.path, "sha256": self.sha256, "mass_g": self.mass_g, "scale": self.scale}
+
+    def build(self):
+        """The ObjectModel, built from ``data`` (same bytes, mass, scale, name: same model)."""
+        import tempfile
+        import warnings
+
+        from sim.objects.user_mesh import load_user_mesh
+
+        with tempfile.TemporaryDirectory(prefix="bayesgrasp-mesh-") as tmp:
+            file = Path(tmp) / f"{self.name}{Path(self.path).suffix.lower()}"
+            file.write_bytes(self.data)
+            with warnings.catch_warnings():  # repairs were reported when the spec was made
+                warnings.simplefilter("ignore")
+                return load_user_mesh(file, self.mass_g, scale=self.scale, name=self.name)
+
+
 @dataclass(frozen=True)
 class DatagenConfig:
     """A VPT dataset: which objects, how many grasps, how they are drawn, the master seed.
 
-    objects: registered object names (order kept; each is the target of
-    ``grasps_per_object`` grasps). grasps_per_scene: K grasps run from each settled scene
+    objects: object names (order kept; each is the target of ``grasps_per_object`` grasps):
+    registered names and the names of ``meshes``. meshes: user meshes (``MeshSpec``); a
+    mesh whose name is not in ``objects`` is appended to it, in order. grasps_per_scene: K grasps run from each settled scene
     (the last scene of an object gets the remainder). objects_per_scene: objects placed in
     each scene (the target plus others drawn from ``objects``), 1 to 5.
     scenes_per_shard: scenes per shard file (the unit of work, crash safety and
@@ -52,17 +131,35 @@ class DatagenConfig:
     seed: int = 0
     sampling: SamplingConfig = field(default_factory=SamplingConfig)
     cell: CellConfig = field(default_factory=CellConfig)
+    meshes: tuple[MeshSpec, ...] = ()
 
     def __post_init__(self) -> None:
-        from sim.objects.registry import object_set_of
+        from sim.objects.registry import object_names, object_set_of
 
-        if isinstance(self.objects, str) or not self.objects:
+        if isinstance(self.meshes, MeshSpec) or not all(isinstance(m, MeshSpec) for m in self.meshes):
+            raise InputError("meshes must be a list of MeshSpec (MeshSpec.from_file)")
+        object.__setattr__(self, "meshes", tuple(self.meshes))
+        registered = set(object_names())
+        seen: dict[str, str] = {}
+        for m in self.meshes:
+            if m.name in registered:
+                raise InputError(
+                    f"mesh {m.path} would be the object {m.name!r} (its file name), which is a registered "
+                    "object; rename the file"
+                )
+            if m.name in seen:
+                raise InputError(f"meshes {seen[m.name]} and {m.path} have the same object name {m.name!r}; rename one")
+            seen[m.name] = m.path
+        if isinstance(self.objects, str) or not (self.objects or self.meshes):
             raise InputError(f"objects must be a non-empty list of object names, got {self.objects!r}")
-        object.__setattr__(self, "objects", tuple(self.objects))
+        objects = tuple(self.objects)
+        objects += tuple(m.name for m in self.meshes if m.name not in objects)
+        object.__setattr__(self, "objects", objects)
         if len(set(self.objects)) != len(self.objects):
             raise InputError(f"objects must not repeat a name, got {', '.join(self.objects)}")
         for name in self.objects:
-            object_set_of(name)  # UnknownNameError listing the valid names
+            if name not in seen:
+                object_set_of(name)  # UnknownNameError listing the valid names
         _check_int("grasps_per_object", self.grasps_per_object, 1)
         _check_int("grasps_per_scene", self.grasps_per_scene, 1)
         _check_int("objects_per_scene", self.objects_per_scene, 1, min(MAX_OBJECTS_PER_SCENE, len(self.objects)))
@@ -73,6 +170,19 @@ class DatagenConfig:
             raise InputError(f"sampling must be a SamplingConfig, got {type(self.sampling).__name__}")
         if not isinstance(self.cell, CellConfig):
             raise InputError(f"cell must be a sim.CellConfig, got {type(self.cell).__name__}")
+
+    def mesh(self, name: str) -> MeshSpec | None:
+        """The user mesh of object ``name``, or None for a registered object."""
+        return next((m for m in self.meshes if m.name == name), None)
+
+    def build_object(self, name: str):
+        """The ObjectModel of object ``name``: the registry's, or rebuilt from its mesh spec."""
+        m = self.mesh(name)
+        if m is not None:
+            return m.build()
+        from sim.objects.registry import get_object
+
+        return get_object(name)
 
     # -------------------------------------------------------------- derived sizes
     @property
@@ -97,7 +207,7 @@ class DatagenConfig:
         return json.loads(json.dumps(self._fields()))
 
     def _fields(self) -> dict:
-        return {
+        out = {
             "objects": list(self.objects),
             "grasps_per_object": self.grasps_per_object,
             "grasps_per_scene": self.grasps_per_scene,
@@ -108,6 +218,9 @@ class DatagenConfig:
             "sampling": dataclasses.asdict(self.sampling),
             "cell": self.cell.to_dict(),
         }
+        if self.meshes:  # only then: configs without meshes keep their old JSON and digest
+            out["meshes"] = [m.to_dict() for m in self.meshes]
+        return out
 
     def to_json(self) -> str:
         """Canonical JSON (sorted keys): equal configs give equal strings."""
@@ -126,6 +239,10 @@ def config_differences(a: dict, b: dict, prefix: str = "") -> list[str]:
         name = f"{prefix}{key}"
         if isinstance(va, dict) and isinstance(vb, dict):
             out += config_differences(va, vb, name + ".")
+        elif isinstance(va, list) and isinstance(vb, list) and len(va) == len(vb) and va != vb \
+                and all(isinstance(x, dict) for x in va + vb):
+            for i, (xa, xb) in enumerate(zip(va, vb)):
+                out += config_differences(xa, xb, f"{name}.{i}.")
         elif va != vb:
             out.append(name)
     return out

@@ -84,6 +84,12 @@ def _file_config(out: Path) -> dict:
 
 def _mismatch(what: str, stored: dict, cfg: DatagenConfig) -> InputError:
     diff = config_differences(stored, cfg.to_dict())
+    changed = [m for i, m in enumerate(stored.get("meshes") or []) if f"meshes.{i}.sha256" in diff]
+    if changed:
+        return InputError(
+            f"--resume: mesh file {changed[0].get('path')} changed since {what} was made (sha256 differs); "
+            "restore it, or --overwrite to start over"
+        )
     return InputError(
         f"--resume: {what} was made with another config (differs in {', '.join(diff) or 'format'}); "
         "give the same arguments, or --overwrite to start over"

@@ -4,8 +4,10 @@ Each valid grasp is attributed to an object: ``object_name`` (the object between
 at closing) when not empty, else the scene's object when the scene holds one (a miss next to
 it), else "(none)". Its distance to the object's centre of mass is measured in the table plane
 between the grasp's ``pose_world`` and the COM of the settled pose (``/scenes/object_poses``
-and the registry's ``com_m``); objects not in the registry have no COM and are left out of
-the signal check.
+and the ``com_m`` of the object's model). Registered objects come from the registry; user
+meshes are rebuilt from the spec in the file's ``config_json`` (path, sha256, mass, scale)
+when the mesh file is still there unchanged, else they are left out of the signal check with
+a note saying why, as are names neither registered nor in the config.
 """
 
 from __future__ import annotations
@@ -64,6 +66,7 @@ class DatasetInfo:
     near_mm: float
     far_mm: float
     no_com: tuple[str, ...] = ()
+    notes: tuple[str, ...] = ()
     score: np.ndarray = field(default=None, repr=False)
     cls: np.ndarray = field(default=None, repr=False)
     tactile: np.ndarray = field(default=None, repr=False)
@@ -78,6 +81,7 @@ class DatasetInfo:
             "signal": {o: {"near_n": r.near_n, "near_stable_rate": r.near_rate, "far_n": r.far_n,
                            "far_stable_rate": r.far_rate} for o, r in self.signal.items()},
             "near_mm": self.near_mm, "far_mm": self.far_mm, "no_com": list(self.no_com),
+            "notes": list(self.notes),
         }
 
 
@@ -130,7 +134,7 @@ def dataset_info(path: str | Path, near_mm: float = 15.0, far_mm: float = 35.0) 
         tactile = g["tactile_counts"][()]
         scene_names = [json.loads(s) for s in f["scenes/object_names"].asstr()[()]]
         poses = f["scenes/object_poses"][()]
-        attrs = {k: f.attrs.get(k) for k in ("complete", "created_by", "seed")}
+        attrs = {k: f.attrs.get(k) for k in ("complete", "created_by", "seed", "config_json")}
     n_scenes = len(scene_names)
     ok = valid & (si >= 0) & (si < n_scenes) & np.isfinite(score)
     attributed = np.full(len(si), NONE, dtype=object)
@@ -144,7 +148,7 @@ def dataset_info(path: str | Path, near_mm: float = 15.0, far_mm: float = 35.0) 
             attributed[i], obj_k[i] = sn[0], 0
     objects = sorted({str(a) for a in attributed[ok]} - {NONE}) + ([NONE] if (attributed[ok] == NONE).any() else [])
     counts = {o: np.bincount(cls[ok & (attributed == o)], minlength=4)[:4] for o in objects}
-    com_of, no_com = _com_table(objects)
+    com_of, no_com, notes = _com_table(objects, _stored_meshes(attrs["config_json"]))
     dist = np.full(len(si), np.nan)
     for i in np.flatnonzero(ok & (obj_k >= 0)):
         com = com_of.get(attributed[i])
@@ -168,24 +172,44 @@ def dataset_info(path: str | Path, near_mm: float = 15.0, far_mm: float = 35.0) 
         path=path, schema_version=int(version), complete=bool(_v(attrs["complete"]) or False),
         created_by=str(_v(attrs["created_by"]) or ""), seed=int(_v(attrs["seed"]) or 0), n_scenes=n_scenes,
         n_grasps=len(si), n_valid=int(ok.sum()), counts=counts, signal=signal, near_mm=float(near_mm),
-        far_mm=float(far_mm), no_com=tuple(no_com), score=score[ok], cls=cls[ok], tactile=tactile[ok],
+        far_mm=float(far_mm), no_com=tuple(no_com), notes=tuple(notes), score=score[ok], cls=cls[ok], tactile=tactile[ok],
         attributed=attributed[ok],
     )
 
 
-def _com_table(objects) -> tuple[dict, list]:
+def _stored_meshes(config_json) -> dict:
+    """name -> mesh spec (dict) of the user meshes in ``config_json`` (none if unreadable)."""
+    text = config_json.decode() if isinstance(config_json, bytes) else config_json
+    try:
+        meshes = (json.loads(text).get("meshes") or []) if text else []
+        return {m["name"]: m for m in meshes}
+    except (json.JSONDecodeError, AttributeError, TypeError, KeyError):
+        return {}
+
+
+def _com_table(objects, meshes: dict) -> tuple[dict, list, list]:
+    """(name -> com_m, names without a COM, notes on why)."""
+    from datagen.config import MeshSpec
     from sim.errors import UnknownNameError
     from sim.objects.registry import get_object
 
-    com, missing = {}, []
+    com, missing, notes = {}, [], []
     for o in objects:
         if o == NONE:
+            continue
+        if o in meshes:
+            try:
+                com[o] = np.asarray(MeshSpec.from_dict(meshes[o]).build().com_m, dtype=float)
+            except (InputError, KeyError, TypeError, ValueError) as exc:
+                missing.append(o)
+                why = exc if isinstance(exc, InputError) else f"bad mesh spec in config_json ({exc!r})"
+                notes.append(f"{o}: no signal check: {why}")
             continue
         try:
             com[o] = np.asarray(get_object(o).com_m, dtype=float)
         except UnknownNameError:
             missing.append(o)
-    return com, missing
+    return com, missing, notes
 
 
 def format_info(info: DatasetInfo) -> str:
@@ -215,6 +239,7 @@ def format_info(info: DatasetInfo) -> str:
         lines.append(f"  {o:<18}{pct(r.near_rate):>8}{r.near_n:>6}{pct(r.far_rate):>8}{r.far_n:>6}")
     if info.no_com:
         lines.append(f"  (no centre of mass known for: {', '.join(info.no_com)})")
+    lines += [f"  note: {n}" for n in info.notes]
     return "\n".join(lines)
 
 

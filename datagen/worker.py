@@ -1,7 +1,8 @@
 """Compute one shard: place and image its scenes, sample grasps, run the trials batched, score.
 
 A ``ShardWorker`` lives in one process (or Ray actor) and keeps the compiled ``Cell`` of each
-object combination it has met, so a worker compiles each model once.
+object combination it has met, so a worker compiles each model once. Registered objects come
+from the registry, user meshes are rebuilt from the bytes in the config (``MeshSpec.build``).
 """
 
 from __future__ import annotations
@@ -50,15 +51,22 @@ class ShardWorker:
     def __init__(self, cfg: DatagenConfig) -> None:
         self.cfg = cfg
         self._cells: OrderedDict[tuple[str, ...], object] = OrderedDict()
+        self._meshes: dict[str, object] = {}  # user-mesh ObjectModels, built once from the config's bytes
+
+    def _object(self, name: str):
+        if self.cfg.mesh(name) is None:
+            return self.cfg.build_object(name)
+        if name not in self._meshes:
+            self._meshes[name] = self.cfg.build_object(name)
+        return self._meshes[name]
 
     def _cell(self, names: tuple[str, ...]):
         from sim import Cell
-        from sim.objects.registry import get_object
 
         if names in self._cells:
             self._cells.move_to_end(names)
             return self._cells[names]
-        cell = Cell([get_object(n) for n in names], self.cfg.cell)
+        cell = Cell([self._object(n) for n in names], self.cfg.cell)
         self._cells[names] = cell
         while len(self._cells) > MAX_CACHED_CELLS:
             self._cells.popitem(last=False)

@@ -29,6 +29,14 @@ EPILOG = """\
 --objects takes a set (known, novel, primitive) or object names, comma-separated
 (`bayesgrasp objects list`); each object is the target of N grasps.
 
+user meshes: --mesh PATH --mass-g M [--scale S] adds the mesh file (OBJ, STL, PLY, GLB) as an
+object named after its file (`My Box.stl` -> my_box; a registered name is refused), alone or
+with --objects (meshes come after the --objects names). Repeat --mesh for several meshes,
+with one --mass-g per --mesh in the same order; --scale (file units to metres, 0.001 for
+millimetres; default 1) is given once for every mesh or once per mesh. The file stores each
+mesh's path, sha256, mass and scale: --resume refuses a run whose mesh file changed, and
+workers (processes, Ray actors) rebuild the object from the mesh bytes sent with the config.
+
 crash safety: a killed run leaves OUT.shards/ (complete shards only; *.tmp are partial
 and discarded) and never a file OUT that reads as complete. --resume finishes it with the
 same arguments: no grasp lost or repeated, the same file as an uninterrupted run.
@@ -36,12 +44,16 @@ same arguments: no grasp lost or repeated, the same file as an uninterrupted run
 exit status: 0 written (or already complete with --resume); 1 the simulation failed (a
 scene that never settles, a worker that died); 2 bad input (unknown object, N < 1,
 unwritable or existing output without --resume/--overwrite, --resume with other
-arguments, corrupt shard, unreachable Ray address).
+arguments or a changed mesh, corrupt shard, unreachable Ray address, a missing or bad
+mesh file, --mesh without --mass-g).
 
 examples:
   bayesgrasp datagen --objects known --grasps-per-object 300 --out vpt.h5
   bayesgrasp datagen --objects screw,yogurt --grasps-per-object 20 --grasps-per-scene 5 --out small.h5 --workers 2
   bayesgrasp datagen --objects known --grasps-per-object 300 --out vpt.h5 --resume
+  bayesgrasp datagen --mesh part.stl --mass-g 120 --scale 0.001 --grasps-per-object 50 --out part.h5
+  bayesgrasp datagen --objects known --mesh a.obj --mass-g 80 --mesh b.stl --mass-g 200 --scale 1 --scale 0.001 \\
+      --grasps-per-object 100 --out mixed.h5
   bayesgrasp datagen --objects novel --grasps-per-object 50 --out novel.h5 --engine ray --address auto"""
 
 
@@ -51,8 +63,15 @@ def register(subparsers: Any) -> None:
         "datagen", help="make a VPT dataset (HDF5) of simulated, labelled grasp trials",
         description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--objects", required=True, metavar="SET|NAME[,NAME...]",
-                   help="known, novel, primitive, or comma-separated object names")
+    p.add_argument("--objects", metavar="SET|NAME[,NAME...]",
+                   help="known, novel, primitive, or comma-separated object names (this and/or --mesh)")
+    p.add_argument("--mesh", action="append", default=[], metavar="PATH",
+                   help="a user mesh file (OBJ, STL, PLY, GLB) as an object; repeatable (see below)")
+    p.add_argument("--mass-g", action="append", type=float, default=[], metavar="M",
+                   help="mass of the --mesh object [g]; one per --mesh, in order")
+    p.add_argument("--scale", action="append", type=float, default=[], metavar="S",
+                   help="factor from --mesh file units to metres (0.001 for millimetres; default 1); "
+                        "once for all meshes or once per --mesh")
     p.add_argument("--grasps-per-object", type=int, required=True, metavar="N", help="grasps per object, >= 1")
     p.add_argument("--out", required=True, metavar="PATH", help="output file, *.h5 or *.hdf5")
     p.add_argument("--grasps-per-scene", type=int, default=10, metavar="K",
@@ -101,14 +120,40 @@ def parse_objects(spec: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(names))
 
 
+def parse_meshes(meshes: list[str], masses: list[float], scales: list[float]) -> list:
+    """``MeshSpec``s of the ``--mesh``/``--mass-g``/``--scale`` lists (paired in order); InputError when they do not pair."""
+    from datagen.config import MeshSpec
+
+    if not meshes:
+        if masses:
+            raise InputError("--mass-g is the mass of a --mesh object; a registered object has its own mass")
+        if scales:
+            raise InputError("--scale is the unit factor of a --mesh file; it needs --mesh PATH")
+        return []
+    if not masses:
+        raise InputError("--mesh needs --mass-g M (the object's mass in grams)")
+    if len(masses) != len(meshes):
+        raise InputError(f"--mesh given {len(meshes)} time(s) but --mass-g {len(masses)}; give one --mass-g per --mesh, in order")
+    if len(scales) not in (0, 1, len(meshes)):
+        raise InputError(f"--mesh given {len(meshes)} times but --scale {len(scales)}; give --scale once for all or once per --mesh")
+    scales = scales or [1.0]
+    if len(scales) == 1:
+        scales = scales * len(meshes)
+    return [MeshSpec.from_file(p, m, scale=s) for p, m, s in zip(meshes, masses, scales)]
+
+
 def run(args: argparse.Namespace) -> int:
     from datagen.config import DatagenConfig, RunOptions
     from datagen.factory import CLASS_NAMES, generate
 
+    if args.objects is None and not args.mesh:
+        raise InputError("name the objects with --objects SET|NAME[,NAME...] and/or --mesh PATH --mass-g M")
+    objects = parse_objects(args.objects) if args.objects is not None else ()
     cfg = DatagenConfig(
-        objects=parse_objects(args.objects), grasps_per_object=args.grasps_per_object,
+        objects=objects, grasps_per_object=args.grasps_per_object,
         grasps_per_scene=args.grasps_per_scene, objects_per_scene=args.objects_per_scene,
         scenes_per_shard=args.scenes_per_shard, seed=args.seed,
+        meshes=tuple(parse_meshes(args.mesh, args.mass_g, args.scale)),
     )
     workers = args.workers if args.workers is not None else _cpu_count()
     opts = RunOptions(engine=args.engine, workers=workers, address=args.address, progress=not args.no_progress)

@@ -18,7 +18,10 @@ tactile image per class, tactile_<class>.png (the grasp of median score in that 
 EPILOG = """\
 --json prints one JSON object with the keys: path, schema_version, complete, created_by,
 seed, n_scenes, n_grasps, n_valid, counts {object: {class: n}}, signal {object: {near_n,
-near_stable_rate, far_n, far_stable_rate}}, near_mm, far_mm, no_com, plots (list of paths).
+near_stable_rate, far_n, far_stable_rate}}, near_mm, far_mm, no_com, notes, plots (list
+of paths). User-mesh objects get their centre of mass from the mesh file recorded in the
+file's config (path, sha256); when it is gone or changed they are left out of the signal
+check, listed in no_com, with a line in notes.
 
 exit status: 0 printed; 2 bad input (missing or unreadable file, unknown schema_version,
 missing datasets, --plots not a creatable folder, bad --near-mm/--far-mm).
