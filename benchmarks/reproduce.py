@@ -30,7 +30,6 @@ from typing import Callable
 
 from sim.errors import BayesgraspError, InputError, UnknownNameError
 
-PAPER_JSON = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "table1.json"
 
 
 @dataclass(frozen=True)
@@ -219,7 +218,9 @@ def _find_acc(report: dict, *names: str):
 
 def write_report(out: Path, p: Preset, seed: int, ds: Path, evals: dict, metric: Path, t1: Path,
                  times: dict, reused: dict) -> Path:
-    paper = _read_json(PAPER_JSON)
+    from bayesgrasp.paper import paper_table1
+
+    paper = paper_table1()
     lines = [f"# bayesgrasp reproduce: preset `{p.name}`, seed {seed}", ""]
     lines += ["Every number is from this run; the paper's (Xue et al., real UR5 + TakkStrip) stands beside it.",
               f"Preset: `{json.dumps(p.to_dict())}`.", ""]

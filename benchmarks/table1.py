@@ -52,7 +52,6 @@ REFERENCE_POLICIES = ("random", "heuristic", "oracle")
 ALL_POLICIES = PAPER_POLICIES + REFERENCE_POLICIES
 SETS = ("known", "novel")
 SUCCESS_SCORE = 0.85
-TABLE1_JSON = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "table1.json"
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
@@ -306,10 +305,9 @@ def run_table1(
 
 # --------------------------------------------------------------------------- outputs
 def _paper() -> dict:
-    try:
-        return json.loads(TABLE1_JSON.read_text())
-    except OSError:
-        return {}
+    from bayesgrasp.paper import paper_table1
+
+    return paper_table1()
 
 
 def summary_rows(result: Table1Result) -> list[dict]:

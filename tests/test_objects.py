@@ -40,7 +40,7 @@ PAPER = {
 # Primitives: documented mass [g] and axial size [mm] (sim/objects/primitives.py).
 PRIMITIVES = {"box": (200.0, 70), "cylinder": (150.0, 100), "heavy_bar": (300.0, 130)}
 STROKE_M = 0.085
-TABLE1 = Path("/work/shared/reference/table1.json")
+TABLE1 = Path(__file__).resolve().parents[1] / "bayesgrasp" / "paper_table1.json"
 ALL_NAMES = object_names()
 
 

@@ -14,7 +14,7 @@ from sim.errors import InputError, UnknownNameError
 
 torch.set_num_threads(1)
 
-TABLE1 = Path("/work/shared/reference/table1.json")
+TABLE1 = Path(__file__).resolve().parents[1] / "bayesgrasp" / "paper_table1.json"
 
 
 def _bars(n_scenes=4, per_scene=10, seed=0):
