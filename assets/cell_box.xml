@@ -15,7 +15,7 @@
   </asset>
 
   <worldbody>
-    <geom name="table" size="0.55 0.6 0.02" pos="0.35 0 -0.02" type="box" friction="0.5" rgba="0.78 0.74 0.66 1"/>
+    <geom name="table" size="0.55 0.6 0.02" pos="0.35 0 -0.02" type="box" friction="0.5" solmix="1000" solref="0.01" solimp="0.95 0.99" rgba="0.78 0.74 0.66 1"/>
     <camera name="top" quat="0.707107 0 0 -0.707107" pos="0.5 0 0.924" fovy="18.4416"/>
     <camera name="side" quat="0.82126 0.570554 0 0" pos="0.5 -0.95 0.45"/>
     <light name="key" pos="0.6 0.3 1.6" dir="-0.09759 -0.19518 -0.9759" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
@@ -54,17 +54,17 @@
                   <geom size="0.04 0.04" type="cylinder" contype="0" conaffinity="0" rgba="0.2 0.4 0.75 1"/>
                   <body name="flange" pos="0 0 0.0823">
                     <body name="gripper" gravcomp="1">
-                      <geom name="gripper_housing" size="0.03 0.05 0.0445" pos="0 0 0.0445" type="box" rgba="0.15 0.15 0.17 1" mass="0.74"/>
+                      <geom name="gripper_housing" size="0.03 0.05 0.0445" pos="0 0 0.0445" type="box" solmix="1000" solref="0.01" solimp="0.95 0.99" rgba="0.15 0.15 0.17 1" mass="0.74"/>
                       <site name="tcp" size="0.004" pos="0 0 0.145" group="4" rgba="1 0 0 0.5"/>
                       <body name="left_finger" pos="0 0.0425 0" gravcomp="1">
                         <joint name="left_finger_slide" type="slide" solreflimit="0.004" range="0 0.042" armature="0.01" axis="0 -1 0"/>
-                        <geom name="left_finger_link" size="0.011 0.004 0.0375" pos="0 0.01 0.1265" type="box" rgba="0.2 0.2 0.22 1" mass="0.08"/>
+                        <geom name="left_finger_link" size="0.011 0.004 0.0375" pos="0 0.01 0.1265" type="box" solmix="1000" solref="0.01" solimp="0.95 0.99" rgba="0.2 0.2 0.22 1" mass="0.08"/>
                         <geom name="left_pad" size="0.011 0.003 0.019" pos="0 0.003 0.145" type="box" contype="0" conaffinity="0" condim="4" friction="0.5 0.002" solref="0.01" solimp="0.95 0.99" margin="0.001" rgba="0.1 0.1 0.1 1" mass="0"/>
                         <site name="left_pad_face" size="0.002" pos="0 0 0.145" group="4"/>
                       </body>
                       <body name="right_finger" pos="0 -0.0425 0" gravcomp="1">
                         <joint name="right_finger_slide" type="slide" solreflimit="0.004" range="0 0.042" armature="0.01" axis="0 1 0"/>
-                        <geom name="right_finger_link" size="0.011 0.004 0.0375" pos="0 -0.01 0.1265" type="box" rgba="0.2 0.2 0.22 1" mass="0.08"/>
+                        <geom name="right_finger_link" size="0.011 0.004 0.0375" pos="0 -0.01 0.1265" type="box" solmix="1000" solref="0.01" solimp="0.95 0.99" rgba="0.2 0.2 0.22 1" mass="0.08"/>
                         <geom name="right_pad" size="0.011 0.003 0.019" pos="0 -0.003 0.145" type="box" contype="0" conaffinity="0" condim="4" friction="0.5 0.002" solref="0.01" solimp="0.95 0.99" margin="0.001" rgba="0.1 0.1 0.1 1" mass="0"/>
                         <site name="right_pad_face" size="0.002" pos="0 0 0.145" group="4"/>
                       </body>

@@ -118,6 +118,8 @@ def add_gripper(spec: mujoco.MjSpec, flange: mujoco.MjsBody, cfg: GripperConfig,
         name=f"{prefix}gripper_housing", type=mujoco.mjtGeom.mjGEOM_BOX,
         size=[0.030, 0.050, hz], pos=[0, 0, housing_top + hz], mass=housing_mass,
         rgba=[0.15, 0.15, 0.17, 1],
+        # hard metal: an object shaken up against the palm must not sink centimetres into it
+        solref=list(cfg.pad_solref), solimp=list(cfg.pad_solimp), solmix=1000.0,
     )
     base.add_site(name=f"{prefix}tcp", pos=[0, 0, cfg.tcp_offset_m], size=[0.004, 0, 0],
                   rgba=[1, 0, 0, 0.5], group=4)
@@ -138,6 +140,7 @@ def add_gripper(spec: mujoco.MjSpec, flange: mujoco.MjsBody, cfg: GripperConfig,
             name=f"{prefix}{side}_finger_link", type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[cfg.pad_width_m / 2, 0.004, lz], pos=[0, sign * (t + 0.004), link_top + lz],
             mass=finger_mass, rgba=[0.2, 0.2, 0.22, 1],
+            solref=list(cfg.pad_solref), solimp=list(cfg.pad_solimp), solmix=1000.0,
         )
         finger.add_geom(
             name=pad_name(side, prefix), type=mujoco.mjtGeom.mjGEOM_BOX,

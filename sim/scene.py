@@ -55,6 +55,13 @@ class SceneConfig:
     workspace_center_xy_m: tuple[float, float] = (0.5, 0.0)
     workspace_size_m: tuple[float, float] = (0.300, 0.400)  # along world x, y
     table_friction: tuple[float, float, float] = (0.5, 0.005, 0.0001)
+    # the table and the gripper's metal parts are stiffer than MuJoCo's default contact
+    # (solref 0.02): with it a tube wedged by the pads sank 6-11 mm into the table and objects
+    # shaken against the palm sank 5-6 mm into it, and those trials were rejected as unstable
+    # (6 % of a datagen run; 1 % after). solmix 1000 makes these values win in the mix.
+    # (0.005 was too stiff: a yogurt bottle bounced and never settled.)
+    table_solref: tuple[float, float] = (0.01, 1.0)
+    table_solimp: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
     table_rgba: tuple[float, float, float, float] = (0.78, 0.74, 0.66, 1.0)
 
 
@@ -206,6 +213,7 @@ def build_cell_model(
     wb.add_geom(
         name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.55, 0.60, 0.02],
         pos=[0.35, 0.0, -0.02], friction=list(scene.table_friction), rgba=list(scene.table_rgba),
+        solref=list(scene.table_solref), solimp=list(scene.table_solimp), solmix=1000.0,
     )
     wb.add_light(name="key", pos=[0.6, 0.3, 1.6], dir=[-0.1, -0.2, -1.0],
                  diffuse=[0.45, 0.45, 0.45], specular=[0.1, 0.1, 0.1], castshadow=True)
