@@ -145,7 +145,7 @@ class Pipeline:
                          lambda f: self._cli(["table1", "--models", str(models), "--attempts", str(p.table1_attempts),
                                               "--oracle-samples", str(p.oracle_samples), "--seed", str(seed),
                                               "--out", str(f), "--no-progress"]))
-        report = write_report(self.out, self.p, self.seed, ds, evals, metric, t1, self.times, self.reused)
+        report = write_report(self.out, self.p, self.seed, ds, evals, metric, t1, self.times, self.reused, self.keys)
         self.log(f"[reproduce] report: {report}")
         return report
 
@@ -217,7 +217,7 @@ def _find_acc(report: dict, *names: str):
 
 
 def write_report(out: Path, p: Preset, seed: int, ds: Path, evals: dict, metric: Path, t1: Path,
-                 times: dict, reused: dict) -> Path:
+                 times: dict, reused: dict, keys: dict) -> Path:
     from bayesgrasp.paper import paper_table1
 
     paper = paper_table1()
@@ -300,7 +300,7 @@ def write_report(out: Path, p: Preset, seed: int, ds: Path, evals: dict, metric:
     tmp = out / "report.md.part"
     tmp.write_text("\n".join(lines))
     tmp.replace(path)
-    (out / "reproduce_config.json").write_text(json.dumps({"preset": p.to_dict(), "seed": seed, "stage_keys": {}}, indent=2))
+    (out / "reproduce_config.json").write_text(json.dumps({"preset": p.to_dict(), "seed": seed, "stage_keys": keys}, indent=2))
     return path
 
 

@@ -55,6 +55,9 @@ def test_a_second_run_reuses_every_stage(tiny_run, capsys):
     out = capsys.readouterr().out
     assert out.count("reused (inputs unchanged") == 7
     assert {p: p.stat().st_mtime_ns for p in tiny_run.rglob("stage.json")} == before
+    keys = json.loads((tiny_run / "reproduce_config.json").read_text())["stage_keys"]
+    for stage in ("dataset", "eval_scg", "metric", "table1"):
+        assert keys[stage] == json.loads((tiny_run / stage / "stage.json").read_text())["key"]
 
 
 def test_unknown_preset_is_exit_2(tmp_path, capsys):
