@@ -360,16 +360,25 @@ class Cell:
                 records[i] = self._record(grasps[i], poses[i], seeds[i], scenes[i], results[j], wall)
         return records  # type: ignore[return-value]
 
+    def start_batch(self, scenes, plans, nthread: int) -> tuple[mujoco.batch.Batch, np.ndarray]:
+        """A ``mujoco.batch.Batch`` holding each scene's start state, and the controls
+        (nsim, n_steps, nu) of the plans at the physics step. The plans must share their
+        timing (always true for one protocol config); SimulationError otherwise."""
+        p0 = plans[0]
+        for p in plans[1:]:
+            if len(p.q) != len(p0.q) or p.events != p0.events or p.hold_start != p0.hold_start:
+                raise SimulationError("all trials of a batch must have the same protocol timing")
+        batch = mujoco.batch.Batch(self.model, nsim=len(plans), nthread=nthread)
+        for i, sc in enumerate(scenes):
+            batch.state[i] = sc.state
+        sub = self.config.protocol.control_substeps
+        ctrl = np.stack([np.repeat(self._ctrl(p.q, p.qd, p.grip), sub, axis=0) for p in plans])
+        return batch, ctrl
+
     def _simulate(self, scenes, plans, seeds, nthread, video):
         m, sub = self.model, self.config.protocol.control_substeps
         nsim = len(plans)
-        lengths = {len(p.q) for p in plans}
-        if len(lengths) != 1:
-            raise SimulationError("all trials of a batch must have the same protocol length")
-        batch = mujoco.batch.Batch(m, nsim=nsim, nthread=nthread)
-        for i, sc in enumerate(scenes):
-            batch.state[i] = sc.state
-        ctrl = np.stack([np.repeat(self._ctrl(p.q, p.qd, p.grip), sub, axis=0) for p in plans])
+        batch, ctrl = self.start_batch(scenes, plans, nthread)
         rngs = [np.random.default_rng(s) for s in seeds]
         data = mujoco.MjData(m)
         p0 = plans[0]

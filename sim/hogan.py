@@ -64,7 +64,7 @@ import mujoco.batch
 import numpy as np
 
 from sim.cell import READS, Cell, _Read
-from sim.errors import InputError, SimulationError, check_positive, check_range
+from sim.errors import InputError, check_positive, check_range
 from sim.protocol import ACTIONS
 from sim.record import Grasp, Scene, TrialRecord
 from sim.scene import strip_sensor_block
@@ -236,13 +236,7 @@ def _simulate(cell: Cell, scenes, plans, seeds, config: HoganConfig, nthread: in
     dt = m.opt.timestep
     nsim = len(plans)
     p0 = plans[0]
-    for p in plans[1:]:
-        if len(p.q) != len(p0.q) or p.events != p0.events or p.hold_start != p0.hold_start:
-            raise SimulationError("all trials of a batch must have the same protocol timing")
-    batch = mujoco.batch.Batch(m, nsim=nsim, nthread=nthread)
-    for i, sc in enumerate(scenes):
-        batch.state[i] = sc.state
-    ctrl = np.stack([np.repeat(cell._ctrl(p.q, p.qd, p.grip), sub, axis=0) for p in plans])
+    batch, ctrl = cell.start_batch(scenes, plans, nthread)
     rngs = [np.random.default_rng(s) for s in seeds]
     check_rng = np.random.default_rng(0)  # only for the tactile noise of drop checks (unused)
     data = mujoco.MjData(m)
