@@ -8,7 +8,6 @@ the other subcommands importing; ``test_metric_is_registered`` checks the real r
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 import subprocess
@@ -240,11 +239,6 @@ def test_usage_error_exit_code_subprocess():
     assert "the following arguments are required: INPUT" in proc.stderr
 
 
-@pytest.mark.skipif(
-    not all(importlib.util.find_spec(m) for m in cli.COMMAND_MODULES),
-    reason="a subcommand module in COMMAND_MODULES does not exist yet: "
-    + ", ".join(m for m in cli.COMMAND_MODULES if not importlib.util.find_spec(m)),
-)
 def test_console_entry_point(tmp_path):
     p = tmp_path / "one.json"
     p.write_text(json.dumps(STABLE))

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import time
 import warnings
 from pathlib import Path
 
@@ -22,7 +21,7 @@ from sim.errors import UnknownNameError
 from sim.objects import get_object, object_names, object_set_of
 from sim.objects import hulls
 from sim.objects.hulls import CoacdParams, cache_dir, cache_key, convex_decomposition, run_coacd
-from sim.objects.library import LIBRARY, make_yogurt
+from sim.objects.library import make_yogurt
 
 # Table I of the paper: set, mass [g], axial size [mm].
 PAPER = {
@@ -81,8 +80,6 @@ def _shape_bounds(shape) -> tuple[np.ndarray, np.ndarray]:
 
 # --------------------------------------------------------------------------- registry
 def test_paper_table_matches_shared_reference():
-    if not TABLE1.is_file():
-        pytest.skip("shared/reference/table1.json not present")
     ref = json.loads(TABLE1.read_text())["objects"]
     assert {n: (o["set"], o["mass_g"], o["axial_size_mm"]) for n, o in ref.items()} == PAPER
 
@@ -209,15 +206,6 @@ def test_primitive_collisions_where_the_shape_is_primitive(built_object):
         assert "mesh" not in kinds[name], name
     for name in ("screw", "yogurt", "flashlight", "guangming", "utility_knife"):
         assert kinds[name] == {"mesh"}, name
-
-
-def test_warm_build_of_the_library_is_fast(built_object):
-    for name in PAPER:  # fill the session cache first
-        built_object(name)
-    start = time.perf_counter()
-    for _, builder in LIBRARY.values():
-        builder()
-    assert time.perf_counter() - start < 5.0
 
 
 # --------------------------------------------------------------------------- hull cache

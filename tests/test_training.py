@@ -131,8 +131,6 @@ def test_evaluate_reports_the_paper_numbers_beside(tmp_path):
 
 
 def test_paper_numbers_match_table1():
-    if not TABLE1.is_file():
-        pytest.skip("shared/reference/table1.json not present")
     ref = json.loads(TABLE1.read_text())["classification_accuracy"]
     assert training.PAPER_KNOWN_ACCURACY == ref["known_objects"]
     loo = {k: v for k, v in ref["leave_one_object_out_test"].items() if k != "mean"}
