@@ -18,10 +18,24 @@ scenes, with 95 % Wilson intervals:
 
 and McNemar's exact test of ``scg_top`` against ``vision_top`` on the paired windows.
 
+What each pick did (``outcomes``): ``invalid``, ``other`` (lifted another object), or the eq. 1
+class of a grasp on the target (``failure`` also when the fingers closed on nothing). Tactile knowledge can only
+help where a grasp holds the target without being stable: ``headroom`` is the share of windows
+whose vision-top candidate held the target but slipped or fell, the most a stability label could
+add over the vision baseline at equal skill otherwise; ``candidate_outcomes`` counts the classes of
+every simulated candidate, to show how often a window offers a held but unstable grasp at all.
+
     python -m bayesgrasp.benchmarks.candidate_ceiling --models results/quick/models --scenes 20 \
         [--set known] [--seed 0] [--out results/candidate_ceiling]
 
-Writes ``candidate_ceiling.json`` (config, per-scene rows, summary) and prints the table.
+Writes ``candidate_ceiling.json`` (config, per-scene rows, summary) and ``bank.npz`` (the scenes,
+windows and every candidate's outcome) and prints the table. Simulating is the cost (about 3.5 s
+a scene on 2 cores); ``--bank OUT/bank.npz --models OTHER`` ranks the same simulated candidates
+with other SCG / vision networks in seconds, which is how variants are compared (the windows stay
+those of the bank's GRE):
+
+    python -m bayesgrasp.benchmarks.candidate_ceiling --models results/variant/models \
+        --bank results/candidate_ceiling/bank.npz --out results/candidate_ceiling_variant
 """
 
 from __future__ import annotations
@@ -33,10 +47,28 @@ from pathlib import Path
 
 import numpy as np
 
-from bayesgrasp.core.errors import UnknownNameError, check_count
+from bayesgrasp.benchmarks.policies import load_networks
+from bayesgrasp.core.errors import InputError, UnknownNameError, check_count
 from bayesgrasp.core.options import ConfigOptions, Parser, option, run_guarded
 
 MEASURES = ("scg_top", "vision_top", "product_top", "random", "best")
+PICKS = ("scg_top", "vision_top", "product_top", "random")
+OUTCOMES = ("invalid", "other", "failure", "falling", "slippery", "stable")
+
+
+def outcome(valid: bool, score: float, grasped: str, target: str) -> str:
+    """What one candidate did (``OUTCOMES``): ``invalid``; ``failure`` when the fingers closed on
+    nothing; ``other`` when they closed on another object; else the eq. 1 class of the grasp."""
+    from bayesgrasp.core.constants import CLASS_NAMES
+    from bayesgrasp.core.metric import classify
+
+    if not valid:
+        return "invalid"
+    if not grasped:  # nothing between both pads once closed
+        return "failure"
+    if grasped != target:
+        return "other"
+    return CLASS_NAMES[int(classify(score))]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -57,74 +89,141 @@ class CeilingConfig:
             raise UnknownNameError(f"unknown select mode {self.select!r}; valid: {', '.join(SELECT_MODES)}")
 
 
-def run(cfg: CeilingConfig, models: Path, progress: bool = True) -> dict:
-    """Run the benchmark with the checkpoints in ``models`` (gre/, scg/, vision/ with model.pt)."""
+def simulate_bank(cfg: CeilingConfig, models: Path, progress: bool = True, nets: dict | None = None) -> dict:
+    """Settle ``cfg.scenes`` scenes, let the Bayesian Grasp policy of ``models`` (or of the loaded
+    ``nets``, {"gre": ..., "scg": ...}) choose a window for
+    each scene's target and simulate all 54 of its candidates: the *bank*, a dict of arrays
+    (``BANK_KEYS``) that ``score_bank`` ranks with any SCG / vision pair and ``save_bank`` writes.
+    The window is the GRE's (and, for ``select`` modes that use it, the SCG's of ``models``)."""
     from tqdm.auto import tqdm
 
-    from bayesgrasp.benchmarks.policies import NETWORKS
-    from bayesgrasp.benchmarks.table1 import mcnemar_exact, scene_seeds, set_objects, wilson_interval
-    from bayesgrasp.core.constants import STABLE_MIN_SCORE
-    from bayesgrasp.core.errors import InputError, SimulationError
+    from bayesgrasp.benchmarks.table1 import scene_seeds, set_objects
+    from bayesgrasp.core.errors import SimulationError
     from bayesgrasp.core.metric import score_tactile
     from bayesgrasp.core.seeds import CANDIDATE_CEILING, domain_seed_sequence
     from bayesgrasp.learning import patches as patches_mod
-    from bayesgrasp.learning.training import load_checkpoint
     from bayesgrasp.learning.windows import target_windows
     from bayesgrasp.policy import TwoPhasePolicy
     from bayesgrasp.sim import Cell, CellConfig, Grasp
 
-    files = {k: Path(models) / k / "model.pt" for k in NETWORKS}
-    missing = [str(f) for f in files.values() if not f.is_file()]
-    if missing:
-        raise InputError(f"--models {models}: missing checkpoint(s) {', '.join(missing)}")
-    gre = load_checkpoint(files["gre"], kinds=("gre",))
-    scg = load_checkpoint(files["scg"], kinds=("scg",))
-    vision = load_checkpoint(files["vision"], kinds=("vision",))
-    bayes = TwoPhasePolicy(gre, scg, cfg.select)
+    nets = nets or load_networks(models, ("gre", "scg"))
+    bayes = TwoPhasePolicy(nets["gre"], nets["scg"], cfg.select)
     base = CellConfig()
     cell = Cell(
         set_objects(cfg.set_name)[0], dataclasses.replace(base, physics=dataclasses.replace(base.physics, sleep=True))
     )
     names = cell.object_names()
     root = domain_seed_sequence(CANDIDATE_CEILING, cfg.seed)
-    rows = []
+    bank = {k: [] for k in ("rgb", "object_mask", "target", "window", "candidates", "outcome", "random_pick")}
     seqs = root.spawn(4 * cfg.scenes)  # spare placements for scenes that do not settle
     bar = tqdm(total=cfg.scenes, desc="candidate ceiling", unit="scene", disable=not progress)
     for ss in seqs:
-        if len(rows) == cfg.scenes:
+        if len(bank["target"]) == cfg.scenes:
             break
         scene_seed, pol_seed, trial_seed = scene_seeds(ss)
         try:
             scene = cell.new_scene(scene_seed)
         except SimulationError:
             continue
-        target = len(rows) % len(names)
+        target = len(bank["target"]) % len(names)
         rng = np.random.default_rng(pol_seed)
         d = bayes(scene.rgb, rng, target_windows(scene.object_mask, target))
         cand = patches_mod.window_candidates(tuple(bayes.origins[d.window_index]))
-        p_vis = vision.predict_proba(patches_mod.extract_patches(scene.rgb, cand, vision.input_px, vision.patch_px))
         recs = cell.run_trials([scene] * len(cand), [Grasp(*c) for c in cand], [trial_seed] * len(cand), nthread=0)
         scores = score_tactile(np.stack([r.tactile_counts for r in recs])).score
-        ok = np.array(
-            [r.valid and s > STABLE_MIN_SCORE and r.truth.grasped_object == names[target] for r, s in zip(recs, scores)]
-        )
-        pick = int(rng.integers(len(cand)))
-        rows.append(
-            {
-                "scene": len(rows),
-                "target": names[target],
-                "window": d.window_index,
-                "n_valid": int(sum(r.valid for r in recs)),
-                "n_success": int(ok.sum()),
-                "scg_top": bool(ok[d.config_index]),
-                "vision_top": bool(ok[int(np.argmax(p_vis))]),
-                "product_top": bool(ok[int(np.argmax(np.asarray(d.config_probs) * p_vis))]),
-                "random": bool(ok[pick]),
-                "best": bool(ok.any()),
-            }
-        )
+        what = [outcome(r.valid, float(x), r.truth.grasped_object, names[target]) for r, x in zip(recs, scores)]
+        bank["rgb"].append(scene.rgb)
+        bank["object_mask"].append(scene.object_mask)
+        bank["target"].append(target)
+        bank["window"].append(d.window_index)
+        bank["candidates"].append(cand)
+        bank["outcome"].append([OUTCOMES.index(w) for w in what])
+        bank["random_pick"].append(int(rng.integers(len(cand))))
         bar.update(1)
     bar.close()
+    out = {k: np.asarray(v) for k, v in bank.items()}
+    out["outcome"] = out["outcome"].astype(np.int8)
+    out["object_names"] = np.asarray(names)
+    out["config"] = np.asarray(json.dumps(dataclasses.asdict(cfg)))
+    out["bank_models"] = np.asarray(str(models))
+    return out
+
+
+BANK_KEYS = (
+    "rgb",
+    "object_mask",
+    "target",
+    "window",
+    "candidates",
+    "outcome",
+    "random_pick",
+    "object_names",
+    "config",
+    "bank_models",
+)
+"""Arrays of a bank: (S, 300, 400, 3) uint8 images, (S, 300, 400) masks, (S,) target index
+(0-based into ``object_names``) and chosen window, (S, 54, 3) candidates (u, v, angle_deg),
+(S, 54) int8 outcome index into ``OUTCOMES``, (S,) the random pick; the config (JSON) and the
+folder of the networks that chose the windows."""
+
+
+def save_bank(bank: dict, path: Path) -> None:
+    """Write ``bank`` as a compressed ``.npz`` (written whole, then renamed)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".part")
+    with open(tmp, "wb") as fh:
+        np.savez_compressed(fh, **{k: bank[k] for k in BANK_KEYS})
+    tmp.replace(path)
+
+
+def load_bank(path: Path) -> dict:
+    """A bank written by ``save_bank``; refuses a file that is not one."""
+    try:
+        with np.load(Path(path), allow_pickle=False) as f:
+            bank = {k: f[k] for k in f.files}
+    except (OSError, ValueError) as exc:
+        raise InputError(f"--bank {path}: not a readable candidate bank ({exc})") from None
+    missing = [k for k in BANK_KEYS if k not in bank]
+    if missing:
+        raise InputError(f"--bank {path}: not a candidate bank (missing {', '.join(missing)})")
+    return bank
+
+
+def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
+    """Rank every window's candidates with ``scg`` and ``vision`` (``GraspNet``s) and report the
+    measures of the module docstring; no simulation. A bank simulated with other networks keeps
+    its windows: only the ranking inside them changes (the window choice is the bank's)."""
+    from bayesgrasp.benchmarks.table1 import mcnemar_exact, wilson_interval
+    from bayesgrasp.learning import patches as patches_mod
+
+    cfg = json.loads(str(bank["config"]))
+    names = [str(x) for x in bank["object_names"]]
+    rows = []
+    for k in range(len(bank["target"])):
+        rgb, cand = bank["rgb"][k], bank["candidates"][k]
+        what = [OUTCOMES[i] for i in bank["outcome"][k]]
+        ok = np.array([w == "stable" for w in what])
+        p_scg = scg.predict_proba(patches_mod.extract_patches(rgb, cand, scg.input_px, scg.patch_px))
+        p_vis = vision.predict_proba(patches_mod.extract_patches(rgb, cand, vision.input_px, vision.patch_px))
+        idx = {
+            "scg_top": int(np.argmax(p_scg)),
+            "vision_top": int(np.argmax(p_vis)),
+            "product_top": int(np.argmax(p_scg * p_vis)),
+            "random": int(bank["random_pick"][k]),
+        }
+        rows.append(
+            {
+                "scene": k,
+                "target": names[int(bank["target"][k])],
+                "window": int(bank["window"][k]),
+                "n_valid": int(sum(w != "invalid" for w in what)),
+                "n_success": int(ok.sum()),
+                **{m: bool(ok[i]) for m, i in idx.items()},
+                "best": bool(ok.any()),
+                "outcomes": {m: what[i] for m, i in idx.items()},
+                "candidate_outcomes": {o: what.count(o) for o in OUTCOMES},
+            }
+        )
     summary = {}
     for m in MEASURES:
         k = sum(r[m] for r in rows)
@@ -138,17 +237,32 @@ def run(cfg: CeilingConfig, models: Path, progress: bool = True) -> dict:
     b = sum(1 for r in rows if r["scg_top"] and not r["vision_top"])
     c = sum(1 for r in rows if r["vision_top"] and not r["scg_top"])
     summary["scg_vs_vision"] = {"only_scg": b, "only_vision": c, "p_value": mcnemar_exact(b, c)}
+    summary["outcomes"] = {m: {o: sum(r["outcomes"][m] == o for r in rows) for o in OUTCOMES} for m in PICKS}
+    summary["candidate_outcomes"] = {o: sum(r["candidate_outcomes"][o] for r in rows) for o in OUTCOMES}
+    held = summary["outcomes"]["vision_top"]
+    summary["headroom"] = (held["slippery"] + held["falling"]) / len(rows) if rows else float("nan")
     summary["candidate_success_rate"] = float(np.mean([r["n_success"] / 54 for r in rows])) if rows else float("nan")
     from bayesgrasp.core.provenance import package_versions
 
     return {
         "benchmark": "candidate_ceiling",
-        "config": dataclasses.asdict(cfg),
+        "config": cfg,
         "models": str(models),
+        "bank_models": str(bank["bank_models"]),
         "summary": summary,
         "rows": rows,
         "package_versions": package_versions(),
     }
+
+
+def run(cfg: CeilingConfig, models: Path, progress: bool = True, bank_path: Path | None = None) -> dict:
+    """Simulate a bank with the checkpoints in ``models`` (gre/, scg/, vision/ with model.pt),
+    write it to ``bank_path`` if given, and score it with the same networks."""
+    nets = load_networks(models, ("gre", "scg", "vision"))
+    bank = simulate_bank(cfg, models, progress, nets)
+    if bank_path is not None:
+        save_bank(bank, bank_path)
+    return score_bank(bank, nets["scg"], nets["vision"], models)
 
 
 def format_lines(doc: dict) -> list[str]:
@@ -165,6 +279,16 @@ def format_lines(doc: dict) -> list[str]:
         f"  SCG top vs vision top, paired: only SCG {v['only_scg']}, only vision {v['only_vision']}, "
         f"McNemar exact p = {v['p_value']:.3g}; mean candidate success {100 * s['candidate_success_rate']:.1f} %"
     )
+    lines.append("  what each pick did (" + " / ".join(OUTCOMES) + "):")
+    for m in PICKS:
+        o = s["outcomes"][m]
+        lines.append(f"    {m:<11s} " + " / ".join(str(o[k]) for k in OUTCOMES))
+    co = s["candidate_outcomes"]
+    lines.append("    all candidates " + " / ".join(str(co[k]) for k in OUTCOMES))
+    lines.append(
+        f"  tactile headroom: the vision top held the target but slipped or fell in {100 * s['headroom']:.1f} % "
+        "of windows (the most a stability label can add at equal skill otherwise)"
+    )
     return lines
 
 
@@ -178,6 +302,12 @@ def main(argv: list[str] | None = None) -> int:
         "--models", required=True, metavar="DIR", help="gre/, scg/, vision/ checkpoints (reproduce's models/)"
     )
     p.add_argument("--out", default="results/candidate_ceiling", metavar="DIR", help="output folder (created)")
+    p.add_argument(
+        "--bank",
+        metavar="FILE.npz",
+        help="rank the simulated candidates of this bank (written by an earlier run as OUT/bank.npz) with the "
+        "scg/ and vision/ networks of --models instead of simulating; the bank's scenes, windows and config are kept",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     opts.add_to(p, title="benchmark (CeilingConfig)")
     a = p.parse_args(argv)
@@ -188,7 +318,11 @@ def main(argv: list[str] | None = None) -> int:
         cfg = opts.build(a)
         with OutputFolders() as folders:  # made before the work, removed again if it fails
             out = check_dir(Path(a.out), "--out", folders)
-            doc = run(cfg, Path(a.models), progress=not a.no_progress)
+            if a.bank:
+                nets = load_networks(Path(a.models), ("scg", "vision"))
+                doc = score_bank(load_bank(Path(a.bank)), nets["scg"], nets["vision"], Path(a.models))
+            else:
+                doc = run(cfg, Path(a.models), progress=not a.no_progress, bank_path=out / "bank.npz")
             tmp = out / "candidate_ceiling.json.part"
             tmp.write_text(json.dumps(doc, indent=2))
             tmp.replace(out / "candidate_ceiling.json")

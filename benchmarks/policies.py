@@ -25,6 +25,23 @@ benchmark (its own seeds), never on Table I scenes: the product's top candidate 
 70 % of 20 known scenes against 60 % (vision) and 50 % (SCG), 60 / 60 / 45 % on 20 novel ones."""
 
 
+def checkpoint_files(models: str | Path, kinds) -> dict[str, Path]:
+    """{kind: models/kind/model.pt} for ``kinds`` (of ``NETWORKS``); InputError naming every one missing."""
+    root = Path(models)
+    files = {k: root / k / "model.pt" for k in kinds}
+    missing = [str(f) for f in files.values() if not f.is_file()]
+    if missing:
+        raise InputError(f"--models {root}: missing checkpoint(s) {', '.join(missing)}")
+    return files
+
+
+def load_networks(models: str | Path, kinds) -> dict:
+    """{kind: GraspNet} loaded from ``models`` for ``kinds`` (checked first, see ``checkpoint_files``)."""
+    from bayesgrasp.learning.training import load_checkpoint
+
+    return {k: load_checkpoint(f, kinds=(k,)) for k, f in checkpoint_files(models, kinds).items()}
+
+
 def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select: str) -> dict:
     """{"vision_based"/"bayesian"/"bayesian_best": callable(rgb, rng) -> grasp} for the learned policies in ``wanted``.
 
@@ -40,12 +57,8 @@ def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select:
             f"policies {', '.join(need)} need --models DIR (gre/, scg/, vision/ with model.pt); "
             "or choose --policies random,heuristic,oracle"
         )
-    root = Path(models)
-    files = {k: root / k / "model.pt" for k in NETWORKS}
     required = {"gre"} | {CONFIG_NETWORK[p] for p in need} | {PRIOR_NETWORK[p] for p in need if p in PRIOR_NETWORK}
-    missing = [str(files[k]) for k in sorted(required) if not files[k].is_file()]
-    if missing:
-        raise InputError(f"--models {root}: missing checkpoint(s) {', '.join(missing)}")
+    files = checkpoint_files(models, sorted(required))
     from bayesgrasp.policy import load_policy
 
     out = {}

@@ -322,6 +322,14 @@ class Pipeline:
 
 
 # --------------------------------------------------------------------------- the report
+def _paired_test(d: dict):
+    """A ``table1.PairedTest`` back from its ``to_dict`` (``table1_paired.json``)."""
+    from bayesgrasp.benchmarks.table1 import PairedTest
+
+    names = {f.name for f in dataclasses.fields(PairedTest)}
+    return PairedTest(**{k: v for k, v in d.items() if k in names})
+
+
 def _read_json(path: Path) -> dict:
     try:
         return json.loads(path.read_text())
@@ -394,6 +402,15 @@ def write_report(
                 f"only {d['against']}: {d['only_against']}), McNemar exact p = {d['p_value']:.3g}: "
                 f"**{d['verdict']}** at {ALPHA}"
             )
+        lines.append("")
+        lines.append(
+            "What a stability label can win at most (the vision baseline's attempts that held the target but "
+            "slipped or fell; the sample size that would detect that gain):"
+        )
+        lines.append("")
+        for d in paired:
+            if d["policy"] == "bayesian" and "against_held_unstable" in d:
+                lines.append(f"- {_paired_test(d).headroom_line()}")
     else:
         lines.append("- (no paired comparison: the learned policies did not run)")
     lines.append("")

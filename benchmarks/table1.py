@@ -103,6 +103,39 @@ class PairedTest:
     only_against: int
     neither: int
     p_value: float
+    against_held_unstable: int = 0
+    """Pairs in which ``against`` failed by holding its object without stability (it slipped or
+    fell): the most scenes a stability label could win back from it, everything else equal."""
+
+    @property
+    def headroom(self) -> float:
+        """``against_held_unstable`` as a fraction of the pairs."""
+        return self.against_held_unstable / self.n_pairs if self.n_pairs else float("nan")
+
+    @property
+    def pairs_needed(self) -> float:
+        """Paired scenes a McNemar test at ``ALPHA`` needs for 80 % power to detect a gain of
+        ``headroom`` (the policy winning back every held-but-unstable failure of ``against``) with
+        the discordant share observed here: Connor's (1987) approximation
+        n = (z_{1-a/2} sqrt(psi) + z_{0.8} sqrt(psi - d^2))^2 / d^2, d = headroom, psi = the
+        discordant share (at least d). Infinite when there is no headroom."""
+        from scipy.stats import norm
+
+        d = self.headroom
+        if not self.n_pairs or d <= 0:
+            return float("inf")
+        psi = max((self.only_policy + self.only_against) / self.n_pairs, d)
+        za, zb = norm.ppf(1 - ALPHA / 2), norm.ppf(0.8)
+        return float(np.ceil((za * np.sqrt(psi) + zb * np.sqrt(max(psi - d * d, 0.0))) ** 2 / (d * d)))
+
+    def headroom_line(self) -> str:
+        n = self.pairs_needed
+        need = "no gain is possible" if not np.isfinite(n) else f"about {n:.0f} paired scenes for 80 % power"
+        return (
+            f"{self.set_name} set: {self.against} held the target but slipped or fell in {self.against_held_unstable} "
+            f"of {self.n_pairs} scenes (headroom {_pct(self.headroom)} %): a stability label that won back all of "
+            f"them, other discordant scenes as here, needs {need}"
+        )
 
     @property
     def rate_policy(self) -> float:
@@ -132,6 +165,8 @@ class PairedTest:
             "rate_policy": self.rate_policy,
             "rate_against": self.rate_against,
             "verdict": self.verdict,
+            "headroom": self.headroom,
+            "pairs_needed": self.pairs_needed if np.isfinite(self.pairs_needed) else None,
         }
 
 
@@ -231,6 +266,18 @@ class Attempt:
     grasped: bool
     valid: bool
     note: str = ""
+    grasped_object: str = ""  # the object between the pads once closed ('' if none)
+
+    @property
+    def held_unstable(self) -> bool:
+        """A valid attempt that held its object (the one it counts for) without a stable score:
+        it fell or slipped in the shakes. Only these can a stability label win back."""
+        return bool(
+            self.valid
+            and self.object_name
+            and self.grasped_object == self.object_name
+            and 0.0 < self.score <= SUCCESS_SCORE
+        )
 
 
 @dataclass
@@ -265,14 +312,24 @@ class Table1Result:
         by = {}
         for a in self.attempts:
             if a.set_name == set_name and a.policy in (policy, against) and a.valid:
-                by.setdefault(a.scene, {})[a.policy] = a.success
+                by.setdefault(a.scene, {})[a.policy] = a
         pairs = [(d[policy], d[against]) for d in by.values() if policy in d and against in d]
-        both = sum(1 for x, y in pairs if x and y)
-        only_p = sum(1 for x, y in pairs if x and not y)
-        only_a = sum(1 for x, y in pairs if y and not x)
+        both = sum(1 for x, y in pairs if x.success and y.success)
+        only_p = sum(1 for x, y in pairs if x.success and not y.success)
+        only_a = sum(1 for x, y in pairs if y.success and not x.success)
         neither = len(pairs) - both - only_p - only_a
+        unstable = sum(1 for _, y in pairs if y.held_unstable)
         return PairedTest(
-            set_name, policy, against, len(pairs), both, only_p, only_a, neither, mcnemar_exact(only_p, only_a)
+            set_name,
+            policy,
+            against,
+            len(pairs),
+            both,
+            only_p,
+            only_a,
+            neither,
+            mcnemar_exact(only_p, only_a),
+            unstable,
         )
 
     def paired_tests(self) -> list[PairedTest]:
@@ -507,6 +564,7 @@ def run_table1(
                             bool(rec.truth.grasped_object),
                             bool(rec.valid),
                             note,
+                            rec.truth.grasped_object,
                         )
                     )
                     if obj and rec.valid and counts[(p, obj)] < n_target:
@@ -642,6 +700,15 @@ def markdown_table(result: Table1Result) -> str:
             )
             lines.append("")
             lines += [f"- {t.line()}" for t in tests]
+            lines.append("")
+            lines.append(
+                "Tactile headroom (what a stability label can win at most: the baseline's attempts that held "
+                "the target but slipped or fell):"
+            )
+            lines.append("")
+            lines += [f"- {t.headroom_line()}" for t in tests if t.policy == "bayesian"] or [
+                f"- {tests[0].headroom_line()}"
+            ]
         short = {k: v for k, v in result.shortfall.items() if k.startswith(set_name + "/")}
         if short:
             lines.append(

@@ -171,6 +171,32 @@ def test_paired_test_counts_discordant_scenes_and_gives_the_verdict():
     assert res.paired_tests()[0].verdict == "undecided"
 
 
+def test_headroom_counts_the_baselines_held_but_unstable_failures():
+    res = Table1Result(Table1Config(attempts_per_object=1, policies=("vision_based", "bayesian")))
+    res.objects["known"] = ("screw",)
+
+    def att(scene, policy, score, grasped="screw"):
+        success = score > 0.85 and grasped == "screw"  # targeted: lifting another object fails
+        return Attempt("known", scene, policy, "screw", 0, 0, 0, score, success, bool(grasped), True, "", grasped)
+
+    # vision: 6 stable, 2 slipped, 1 fell, 1 lifted a neighbour stably; bayesian: 10 stable
+    vision = [(0.9, "screw")] * 6 + [(0.7, "screw"), (0.6, "screw"), (0.3, "screw"), (0.9, "yogurt")]
+    for s, (score, grasped) in enumerate(vision):
+        res.attempts += [att(s, "vision_based", score, grasped), att(s, "bayesian", 0.9)]
+    (t,) = res.paired_tests()
+    assert t.against_held_unstable == 3  # the slips and the fall; not the neighbour, not the stable ones
+    assert t.headroom == pytest.approx(0.3)
+    assert (t.only_policy, t.only_against) == (4, 0)
+    # Connor's approximation at psi = 0.4, d = 0.3
+    za, zb = 1.959963984540054, 0.8416212335729143
+    assert t.pairs_needed == np.ceil((za * 0.4**0.5 + zb * (0.4 - 0.09) ** 0.5) ** 2 / 0.09)
+    assert "headroom 30 %" in t.headroom_line()
+    none = res.paired("known", "bayesian", "bayesian")  # bayesian never held without stability
+    assert none.against_held_unstable == 0 and none.pairs_needed == float("inf")
+    assert "no gain is possible" in none.headroom_line()
+    assert t.to_dict()["pairs_needed"] == t.pairs_needed
+
+
 def test_table1_scenes_are_disjoint_from_the_dataset_scenes_of_the_same_seed():
     from bayesgrasp.datagen.config import DatagenConfig
     from bayesgrasp.datagen.plan import scene_specs
