@@ -18,19 +18,20 @@ scenes, with 95 % Wilson intervals:
 
 and McNemar's exact test of ``scg_top`` against ``vision_top`` on the paired windows.
 
-What each pick did (``outcomes``): ``invalid``, ``other`` (lifted another object), or the eq. 1
-class of a grasp on the target (``failure`` also when the fingers closed on nothing). Tactile knowledge can only
-help where a grasp holds the target without being stable: ``headroom`` is the share of windows
-whose vision-top candidate held the target but slipped or fell, the most a stability label could
-add over the vision baseline at equal skill otherwise; ``candidate_outcomes`` counts the classes of
-every simulated candidate, to show how often a window offers a held but unstable grasp at all.
+What each pick did (``outcomes``): ``invalid``, ``other`` (closed on another object), or the
+eq. 1 class of a grasp on the target (``failure`` also when the fingers closed on nothing).
+Tactile knowledge can only help where a grasp holds the target without being stable:
+``headroom`` is the share of windows whose vision-top candidate held the target but slipped or
+fell, the most a stability label could add over the vision baseline at equal skill otherwise;
+``candidate_outcomes`` counts the classes of every simulated candidate, to show how often a
+window offers a held but unstable grasp at all.
 
     python -m bayesgrasp.benchmarks.candidate_ceiling --models results/quick/models --scenes 20 \
         [--set known] [--seed 0] [--out results/candidate_ceiling]
 
 Writes ``candidate_ceiling.json`` (config, per-scene rows, summary) and ``bank.npz`` (the scenes,
-windows and every candidate's outcome) and prints the table. Simulating is the cost (about 3.5 s
-a scene on 2 cores); ``--bank OUT/bank.npz --models OTHER`` ranks the same simulated candidates
+windows and every candidate's outcome) and prints the table. Simulating is the cost (3.5-6 s a
+scene on 2 cores); ``--bank OUT/bank.npz --models OTHER`` ranks the same simulated candidates
 with other SCG / vision networks in seconds, which is how variants are compared (the windows stay
 those of the bank's GRE):
 
