@@ -14,6 +14,7 @@ a path under a regular file, and an existing folder where a file should go.
 from __future__ import annotations
 
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +60,13 @@ def inputs(tmp_path_factory) -> Path:
         f.attrs["schema_version"] = 1
     torch.save({"fc.weight": torch.zeros(2, 2)}, d / "wrong_weights.pt")
     torch.save([1, 2, 3], d / "list.pt")
+    from bayesgrasp.learning import training, vpt
+
+    quick = training.TrainConfig(arch="cnn", input_px=32, epochs=1, batch_size=8, augment_180=False)
+    gre = training.train(
+        vpt.synthetic_bar_data(np.random.default_rng(0), 2, 4), "gre", quick, d / "gre", progress=False
+    )
+    shutil.copy(gre.checkpoint, d / "gre.pt")
     (d / "models_empty").mkdir()
     (d / "mesh_dir_nomanifest").mkdir()
     (d / "mesh_dir_badjson").mkdir()
@@ -259,6 +267,9 @@ CASES = [
     ("train-weights-garbage", _train("--weights", "{in}/garbage.pt"), 2, "not a readable torch state dict"),
     ("train-weights-list", _train("--weights", "{in}/list.pt"), 2, "not a state dict"),
     ("train-weights-wrong", _train("--weights", "{in}/wrong_weights.pt"), 2, "not an ImageNet"),
+    ("train-init-from-missing", _train("--init-from", "{in}/gone.pt"), 2, "checkpoint not found"),
+    ("train-init-from-garbage", _train("--init-from", "{in}/garbage.pt"), 2, "cannot read"),
+    ("train-init-from-not-ours", _train("--init-from", "{in}/wrong_weights.pt"), 2, "not a bayesgrasp checkpoint"),
     ("train-holdout", _train("--holdout", "yogurt"), 2, "--holdout 'yogurt' is not an object"),
     (
         "train-out-file",
@@ -297,6 +308,12 @@ CASES = [
     ("eval-data-missing", ["eval", "--data", "{in}/gone.h5", "--out", "e"], 2, "gone.h5"),
     ("eval-out-unwritable", ["eval", "--data", "{in}/vpt.h5", "--out", UNWRITABLE, "--quick"], 2, UNWRITABLE),
     ("eval-device-index", ["eval", "--data", "{in}/vpt.h5", "--out", "e", "--device", "cuda:99"], 2, "cuda:99"),
+    (
+        "eval-init-from-with-holdouts",
+        ["eval", "--data", "{in}/vpt.h5", "--out", "e", "--quick", "--init-from", "{in}/gre.pt"],
+        2,
+        "add --known-only",
+    ),
     (
         "eval-weights-garbage",
         ["eval", "--data", "{in}/vpt.h5", "--out", "e", "--weights", "{in}/garbage.pt"],

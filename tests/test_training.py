@@ -10,7 +10,7 @@ import pytest
 import torch
 
 from bayesgrasp.core.errors import InputError, UnknownNameError
-from bayesgrasp.learning import training, vpt
+from bayesgrasp.learning import networks, training, vpt
 
 torch.set_num_threads(1)
 
@@ -256,3 +256,26 @@ def test_evaluate_checks_holdout_names_before_training(tmp_path):
     with pytest.raises(UnknownNameError, match="holdout object 'cup' is not in the dataset; valid: bar"):
         training.evaluate(_bars(2, 4), "scg", training.TrainConfig(epochs=1), tmp_path, holdout_objects=("cup",))
     assert not (tmp_path / "known").exists()
+
+
+def test_init_from_copies_the_gre_backbone_and_not_the_head(tmp_path):
+    quick = dict(arch="cnn", input_px=32, epochs=1, batch_size=8, augment_180=False)
+    gre = training.train(_bars(2, 8), "gre", training.TrainConfig(**quick), tmp_path / "gre", progress=False)
+    assert gre.model.backbone_name == "cnn4s"  # strided; the SCG's cnn4 has the same conv and BN tensors
+    gre_state = training.read_checkpoint(gre.checkpoint)["state_dict"]
+    model, _ = networks.build_network("scg", "cnn", 32, pretrained=False)
+    fresh_head = model.net.classifier[2].weight.detach().clone()
+    n = training.init_from_state(model, gre_state, gre.checkpoint)
+    own = model.state_dict()
+    assert n == len(own) - 4  # all but the head's weight and bias and the normalisation buffers
+    first = "net.features.0.weight"
+    assert torch.equal(own[first], gre_state[first])
+    assert torch.equal(model.net.classifier[2].weight, fresh_head)
+    # through train(): the config records it and the weights source says so
+    cfg = training.TrainConfig(**quick, init_from=str(gre.checkpoint))
+    r = training.train(_bars(2, 8), "scg", cfg, tmp_path / "scg", progress=False)
+    assert f"tensors from {gre.checkpoint}" in r.weights_source
+    assert json.loads((tmp_path / "scg" / "config.json").read_text())["config"]["init_from"] == str(gre.checkpoint)
+    compact, _ = networks.build_network("scg", "compact", 64, pretrained=False)
+    with pytest.raises(InputError, match="do not fit a mobilenet_v3_small"):
+        training.init_from_state(compact, gre_state, gre.checkpoint)

@@ -9,6 +9,7 @@ import sys
 from bayesgrasp.cli.train import (
     add_data_args,
     add_train_config_args,
+    check_init_from,
     check_weights,
     estimate_text,
     train_config_from_args,
@@ -69,6 +70,12 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = train_config_from_args(args)
     check_weights(cfg, args.model)
+    check_init_from(cfg, args.model)
+    if cfg.init_from is not None and not args.known_only:
+        raise InputError(
+            f"--init-from {cfg.init_from} with leave-one-out trainings: the checkpoint was trained on every object, "
+            "so it would show each held-out object to its network; add --known-only"
+        )
     out = check_dir(args.out)
     data = vpt.load_vpt(args.data, allow_incomplete=args.allow_incomplete)
     if args.holdout:

@@ -108,6 +108,21 @@ def check_weights(cfg, kind: str) -> None:
         ) from None
 
 
+def check_init_from(cfg, kind: str) -> None:
+    """InputError unless ``cfg.init_from`` (when given) is a bayesgrasp checkpoint whose tensors fit
+    a ``kind`` network of ``cfg`` (``training.init_from_state``); checked before any output."""
+    if cfg.init_from is None:
+        return
+    from bayesgrasp.learning import networks, training
+
+    try:
+        state = training.read_checkpoint(cfg.init_from)["state_dict"]
+        model, _ = networks.build_network(kind, cfg.arch, cfg.input_px, pretrained=False, patch_px=cfg.patch_px)
+        training.init_from_state(model, state, cfg.init_from)
+    except InputError as exc:
+        raise InputError(f"--init-from: {exc}") from None
+
+
 def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
     """'about X min' for ``n_trainings`` trainings of ``cfg`` on ``data`` (an estimate)."""
     from bayesgrasp.learning import networks
@@ -172,6 +187,7 @@ def run(args: argparse.Namespace) -> int:
 
     cfg = train_config_from_args(args)
     check_weights(cfg, args.model)
+    check_init_from(cfg, args.model)
     out = check_dir(args.out)
     data = vpt.load_vpt(args.data, allow_incomplete=args.allow_incomplete)
     if args.holdout is not None and args.holdout not in data.objects():

@@ -96,6 +96,11 @@ class TrainConfig:
         "ImageNet state dict of the backbone to start from (must exist; default: torchvision's cache when the file is there)",
         flag="--weights",
     )
+    init_from: str | None = _field(
+        None,
+        "start from the weights of this bayesgrasp checkpoint (model.pt), every tensor whose name and shape fit "
+        "except the last layer: e.g. the trained GRE's backbone for the SCG (default: ImageNet or scratch)",
+    )
     patch_px: int = _field(
         patches_mod.PATCH_PX,
         "field of view of the SCG / vision patch: the side of the square cut around the grasp [px = mm at the table]",
@@ -477,6 +482,7 @@ def train(
     cfg = cfg.resolved(model_kind)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    init_state = read_checkpoint(cfg.init_from)["state_dict"] if cfg.init_from else None  # checked before any work
     train_ds, val_ds, test_ds = make_splits(data, model_kind, cfg, holdout_object)
     log.info(
         "%s: %d train / %d validation / %d test samples (holdout_object=%s)",
@@ -506,6 +512,9 @@ def train(
                 weights_path=cfg.weights_path,
                 patch_px=cfg.patch_px,
             )
+            if init_state is not None:
+                n_init = init_from_state(model, init_state, cfg.init_from)
+                source = f"{source}; then {n_init} tensors from {cfg.init_from}"
             model.to(cfg.device)
             gen = torch.Generator().manual_seed(cfg.seed)
             weight = None
@@ -661,6 +670,34 @@ def _write_history(history: list[EpochRecord], out_dir: Path, title: str, best_e
     fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(out_dir / "history.png", dpi=100)
+
+
+def init_from_state(model: networks.GraspNet, state: dict, name: str | Path = "the checkpoint") -> int:
+    """Copy into ``model`` the tensors of ``state`` (a checkpoint's ``state_dict``) except the last
+    linear layer's (the 2-output head stays fresh) and the input normalisation; returns how many.
+    Used to start the SCG or the vision network from the trained GRE. Tensors are paired by name
+    when the two networks have the same layout, else in order when every pair agrees in shape:
+    the plain CNN's max-pool ("cnn4") and strided ("cnn4s") variants hold the same convolution and
+    batch-norm tensors at other indices. InputError when neither pairing fits."""
+    head = [n for n, m in model.named_modules() if isinstance(m, torch.nn.Linear)][-1]
+    own = [k for k in model.state_dict() if k not in ("mean", "std") and not k.startswith(head + ".")]
+    src = [k for k in state if k not in ("mean", "std")][:-2]  # its own head: the last weight and bias
+    mine = model.state_dict()
+
+    def fits(a: str, b: str) -> bool:
+        return tuple(mine[a].shape) == tuple(state[b].shape)
+
+    if own == src and all(fits(k, k) for k in own):
+        pairs = list(zip(own, src))
+    elif len(own) == len(src) and all(fits(a, b) for a, b in zip(own, src)):
+        pairs = list(zip(own, src))
+    else:
+        raise InputError(
+            f"init_from {name}: its tensors do not fit a {model.backbone_name} network ({model.arch_name}); "
+            "give a checkpoint of the same architecture family"
+        )
+    model.load_state_dict({a: state[b] for a, b in pairs}, strict=False)
+    return len(pairs)
 
 
 def read_checkpoint(path: str | Path) -> dict:
