@@ -98,21 +98,18 @@ def simulate_bank(cfg: CeilingConfig, models: Path, progress: bool = True, nets:
     The window is the GRE's (and, for ``select`` modes that use it, the SCG's of ``models``)."""
     from tqdm.auto import tqdm
 
-    from bayesgrasp.benchmarks.table1 import scene_seeds, set_objects
+    from bayesgrasp.benchmarks.table1 import Table1Config, cell_config, scene_seeds, set_objects
     from bayesgrasp.core.errors import SimulationError
     from bayesgrasp.core.metric import score_tactile
     from bayesgrasp.core.seeds import CANDIDATE_CEILING, domain_seed_sequence
     from bayesgrasp.learning import patches as patches_mod
     from bayesgrasp.learning.windows import target_windows
     from bayesgrasp.policy import TwoPhasePolicy
-    from bayesgrasp.sim import Cell, CellConfig, Grasp
+    from bayesgrasp.sim import Cell, Grasp
 
     nets = nets or load_networks(models, ("gre", "scg"))
     bayes = TwoPhasePolicy(nets["gre"], nets["scg"], cfg.select)
-    base = CellConfig()
-    cell = Cell(
-        set_objects(cfg.set_name)[0], dataclasses.replace(base, physics=dataclasses.replace(base.physics, sleep=True))
-    )
+    cell = Cell(set_objects(cfg.set_name)[0], cell_config(Table1Config()))  # Table I's cell
     names = cell.object_names()
     root = domain_seed_sequence(CANDIDATE_CEILING, cfg.seed)
     bank = {k: [] for k in ("rgb", "object_mask", "target", "window", "candidates", "outcome", "random_pick")}

@@ -402,6 +402,19 @@ def set_objects(set_name: str, extra_novel: Sequence = ()) -> list[list]:
     return groups
 
 
+def cell_config(config: Table1Config):
+    """The ``sim.CellConfig`` of a Table I run: the default cell with ``config``'s grip force and
+    sleeping islands."""
+    from bayesgrasp.sim import CellConfig
+
+    base = CellConfig()
+    return dataclasses.replace(
+        base,
+        gripper=dataclasses.replace(base.gripper, grip_force_n=config.grip_force_n),
+        physics=dataclasses.replace(base.physics, sleep=config.sleep),
+    )
+
+
 def _set_seed_sequences(seed: int) -> list[np.random.SeedSequence]:
     """One ``SeedSequence`` per set of ``SETS``, from the Table I seed domain (``core.seeds``)."""
     from bayesgrasp.core.seeds import TABLE1, domain_seed_sequence
@@ -433,18 +446,16 @@ def run_table1(
 
     from bayesgrasp.core.errors import SimulationError
     from bayesgrasp.core.metric import score_tactile
-    from bayesgrasp.sim import Cell, CellConfig, Grasp
+    from bayesgrasp.sim import Cell, Grasp
 
     learned = dict(learned or {})
     for p in config.policies:
         if p in LEARNED_POLICIES and p not in learned:
             raise InputError(f"policy {p!r} needs trained networks (give the checkpoints), or leave it out")
-    cell_cfg = CellConfig()
-    cell_cfg = dataclasses.replace(
-        cell_cfg,
-        gripper=dataclasses.replace(cell_cfg.gripper, grip_force_n=config.grip_force_n),
-        physics=dataclasses.replace(cell_cfg.physics, sleep=config.sleep),
-    )
+    cell_cfg = cell_config(config)
+    # A policy stops once it has N attempts on every object, except that the policies of a paired
+    # test run until both are done (their pairs are whole scenes).
+    partners = {p: {q for pair in PAIRED if p in pair for q in pair} & set(config.policies) for p in config.policies}
     result = Table1Result(config)
     set_seeds = dict(zip(SETS, _set_seed_sequences(config.seed)))
     n_target = config.attempts_per_object
@@ -473,11 +484,6 @@ def run_table1(
                 if all(done(p) for p in config.policies):
                     break
                 scene_seed, pol_seed, trial_seed = scene_seeds(scene_seq[s])
-                # A policy stops once it has N attempts on every object, except that the policies
-                # of a paired test run until both are done (their pairs are whole scenes).
-                partners = {
-                    p: {q for pair in PAIRED if p in pair for q in pair} & set(config.policies) for p in config.policies
-                }
                 active = [p for p in config.policies if not all(done(q) for q in partners[p] | {p})]
                 try:
                     scene = cell.new_scene(scene_seed)

@@ -419,16 +419,6 @@ def classification_figures(labels: np.ndarray, logits: torch.Tensor, majority_cl
     }
 
 
-@torch.no_grad()
-def accuracy(model: networks.GraspNet, dataset: Dataset, batch_size: int = 64) -> tuple[float, float]:
-    """(mean cross-entropy loss, accuracy) of ``model`` in eval mode on ``dataset``; NaN when empty."""
-    if len(dataset) == 0:
-        return float("nan"), float("nan")
-    x, y = materialise(dataset)
-    f = classification_figures(y.numpy(), predict(model, x, batch_size))
-    return f["loss"], f["accuracy"]
-
-
 # ----------------------------------------------------------------------------------------------
 # Training
 
@@ -675,10 +665,11 @@ def _write_history(history: list[EpochRecord], out_dir: Path, title: str, best_e
 def init_from_state(model: networks.GraspNet, state: dict, name: str | Path = "the checkpoint") -> int:
     """Copy into ``model`` the tensors of ``state`` (a checkpoint's ``state_dict``) except the last
     linear layer's (the 2-output head stays fresh) and the input normalisation; returns how many.
-    Used to start the SCG or the vision network from the trained GRE. Tensors are paired by name
-    when the two networks have the same layout, else in order when every pair agrees in shape:
-    the plain CNN's max-pool ("cnn4") and strided ("cnn4s") variants hold the same convolution and
-    batch-norm tensors at other indices. InputError when neither pairing fits."""
+    Used to start the SCG or the vision network from the trained GRE. Tensors are paired in order
+    (state-dict order is layer order), and every pair must agree in shape: so a network of the same
+    layout pairs name with name, and the plain CNN's max-pool ("cnn4") and strided ("cnn4s")
+    variants pair their convolution and batch-norm tensors, which sit at other indices.
+    InputError when they do not fit."""
     head = [n for n, m in model.named_modules() if isinstance(m, torch.nn.Linear)][-1]
     own = [k for k in model.state_dict() if k not in ("mean", "std") and not k.startswith(head + ".")]
     src = [k for k in state if k not in ("mean", "std")][:-2]  # its own head: the last weight and bias
@@ -687,17 +678,13 @@ def init_from_state(model: networks.GraspNet, state: dict, name: str | Path = "t
     def fits(a: str, b: str) -> bool:
         return tuple(mine[a].shape) == tuple(state[b].shape)
 
-    if own == src and all(fits(k, k) for k in own):
-        pairs = list(zip(own, src))
-    elif len(own) == len(src) and all(fits(a, b) for a, b in zip(own, src)):
-        pairs = list(zip(own, src))
-    else:
+    if len(own) != len(src) or not all(fits(a, b) for a, b in zip(own, src)):
         raise InputError(
             f"init_from {name}: its tensors do not fit a {model.backbone_name} network ({model.arch_name}); "
             "give a checkpoint of the same architecture family"
         )
-    model.load_state_dict({a: state[b] for a, b in pairs}, strict=False)
-    return len(pairs)
+    model.load_state_dict({a: state[b] for a, b in zip(own, src)}, strict=False)
+    return len(own)
 
 
 def read_checkpoint(path: str | Path) -> dict:
