@@ -116,18 +116,31 @@ class TwoPhasePolicy:
             self.name = "bayesian_best"
         self.origins = windows_mod.window_origins(IMAGE_SHAPE[1], IMAGE_SHAPE[0])
 
+    @property
+    def needs_depth(self) -> bool:
+        """Whether a configuration network takes the depth channel (``__call__`` then needs ``depth``)."""
+        return any(n is not None and n.channels == 4 for n in (self.config_net, self.prior_net))
+
     def __call__(
-        self, rgb: np.ndarray, rng: np.random.Generator, allowed_windows: np.ndarray | None = None
+        self,
+        rgb: np.ndarray,
+        rng: np.random.Generator,
+        allowed_windows: np.ndarray | None = None,
+        depth: np.ndarray | None = None,
     ) -> GraspDecision:
         """The grasp for the global image ``rgb`` (300, 400, 3) uint8; ``rng`` draws the window.
 
         ``allowed_windows`` (20,) bool, optional: only these windows may be chosen (a targeted
         grasp: the windows that show the object asked for, ``learning.windows.target_windows``); all when None
-        or when it allows none. The GRE still ranks and thresholds them.
+        or when it allows none. The GRE still ranks and thresholds them. ``depth`` (300, 400)
+        float [m], the camera's depth image: required when a configuration network takes the
+        depth channel (``needs_depth``), ignored otherwise.
         """
         rgb = np.asarray(rgb)
         if rgb.shape != IMAGE_SHAPE or rgb.dtype != np.uint8:
             raise InputError(f"rgb must be {IMAGE_SHAPE} uint8, got {rgb.shape} {rgb.dtype}")
+        if self.needs_depth and depth is None:
+            raise InputError(f"the {self.name} policy's networks take the depth channel: give depth (300, 400) [m]")
         notes: list[str] = []
         t0 = time.perf_counter()
         crops = windows_mod.crop_windows(rgb, self.origins)
@@ -155,13 +168,9 @@ class TwoPhasePolicy:
         t1 = time.perf_counter()
         per_window = [patches_mod.window_candidates(tuple(self.origins[w])) for w in searched]
         all_candidates = np.concatenate(per_window)
-        p_all = self.config_net.predict_proba(
-            patches_mod.extract_patches(rgb, all_candidates, self.config_net.input_px, self.config_net.patch_px)
-        )
+        p_all = candidate_probs(self.config_net, rgb, depth, all_candidates)
         if self.prior_net is not None:  # P(stable) x P(not falling): both networks must agree
-            p_all = p_all * self.prior_net.predict_proba(
-                patches_mod.extract_patches(rgb, all_candidates, self.prior_net.input_px, self.prior_net.patch_px)
-            )
+            p_all = p_all * candidate_probs(self.prior_net, rgb, depth, all_candidates)
         best = int(np.argmax(p_all))
         n_per = len(per_window[0])
         k = searched[best // n_per]
@@ -176,10 +185,24 @@ class TwoPhasePolicy:
         return GraspDecision(float(u), float(v), float(a), k, c, p_win, p_cfg, tuple(notes), (t1 - t0, t2 - t1))
 
     def grasp(
-        self, rgb: np.ndarray, rng: np.random.Generator, allowed_windows: np.ndarray | None = None
+        self,
+        rgb: np.ndarray,
+        rng: np.random.Generator,
+        allowed_windows: np.ndarray | None = None,
+        depth: np.ndarray | None = None,
     ) -> tuple[float, float, float]:
         """(u_px, v_px, angle_deg) of the grasp for ``rgb`` (300, 400, 3) uint8, in image pixels."""
-        return self(rgb, rng, allowed_windows).grasp
+        return self(rgb, rng, allowed_windows, depth).grasp
+
+
+def candidate_probs(
+    net: networks.GraspNet, rgb: np.ndarray, depth: np.ndarray | None, candidates: np.ndarray
+) -> np.ndarray:
+    """(K,) P(positive) of patch network ``net`` for ``candidates`` (K, 3) rows (u, v, angle_deg)
+    of the scene ``rgb`` (H, W, 3) uint8, with its ``depth`` (H, W) [m] when ``net`` takes the
+    depth channel (``patches.network_image``)."""
+    image = patches_mod.network_image(rgb, depth, net.channels)
+    return net.predict_proba(patches_mod.extract_patches(image, candidates, net.input_px, net.patch_px))
 
 
 def load_policy(

@@ -112,7 +112,7 @@ def simulate_bank(cfg: CeilingConfig, models: Path, progress: bool = True, nets:
     cell = Cell(set_objects(cfg.set_name)[0], cell_config(Table1Config()))  # Table I's cell
     names = cell.object_names()
     root = domain_seed_sequence(CANDIDATE_CEILING, cfg.seed)
-    bank = {k: [] for k in ("rgb", "object_mask", "target", "window", "candidates", "outcome", "random_pick")}
+    bank = {k: [] for k in ("rgb", "depth", "object_mask", "target", "window", "candidates", "outcome", "random_pick")}
     seqs = root.spawn(4 * cfg.scenes)  # spare placements for scenes that do not settle
     bar = tqdm(total=cfg.scenes, desc="candidate ceiling", unit="scene", disable=not progress)
     for ss in seqs:
@@ -125,12 +125,13 @@ def simulate_bank(cfg: CeilingConfig, models: Path, progress: bool = True, nets:
             continue
         target = len(bank["target"]) % len(names)
         rng = np.random.default_rng(pol_seed)
-        d = bayes(scene.rgb, rng, target_windows(scene.object_mask, target))
+        d = bayes(scene.rgb, rng, target_windows(scene.object_mask, target), scene.depth)
         cand = patches_mod.window_candidates(tuple(bayes.origins[d.window_index]))
         recs = cell.run_trials([scene] * len(cand), [Grasp(*c) for c in cand], [trial_seed] * len(cand), nthread=0)
         scores = score_tactile(np.stack([r.tactile_counts for r in recs])).score
         what = [outcome(r.valid, float(x), r.truth.grasped_object, names[target]) for r, x in zip(recs, scores)]
         bank["rgb"].append(scene.rgb)
+        bank["depth"].append(scene.depth)
         bank["object_mask"].append(scene.object_mask)
         bank["target"].append(target)
         bank["window"].append(d.window_index)
@@ -164,13 +165,17 @@ BANK_KEYS = (
 (S, 54) int8 outcome index into ``OUTCOMES``, (S,) the random pick; the config (JSON) and the
 folder of the networks that chose the windows."""
 
+OPTIONAL_BANK_KEYS = ("depth",)
+"""Arrays a bank may lack: ``depth`` (S, 300, 400) float32 [m] (banks saved before it was kept
+rank RGB networks only)."""
+
 
 def save_bank(bank: dict, path: Path) -> None:
     """Write ``bank`` as a compressed ``.npz`` (written whole, then renamed)."""
     path = Path(path)
     tmp = path.with_name(path.name + ".part")
     with open(tmp, "wb") as fh:
-        np.savez_compressed(fh, **{k: bank[k] for k in BANK_KEYS})
+        np.savez_compressed(fh, **{k: bank[k] for k in BANK_KEYS + OPTIONAL_BANK_KEYS if k in bank})
     tmp.replace(path)
 
 
@@ -192,8 +197,12 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
     measures of the module docstring; no simulation. A bank simulated with other networks keeps
     its windows: only the ranking inside them changes (the window choice is the bank's)."""
     from bayesgrasp.benchmarks.table1 import mcnemar_exact, wilson_interval
-    from bayesgrasp.learning import patches as patches_mod
+    from bayesgrasp.policy import candidate_probs
 
+    if "depth" not in bank and (scg.channels == 4 or vision.channels == 4):
+        raise InputError(
+            "this bank has no depth images (saved by an older version): the depth-channel networks need them"
+        )
     cfg = json.loads(str(bank["config"]))
     names = [str(x) for x in bank["object_names"]]
     rows = []
@@ -201,8 +210,9 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
         rgb, cand = bank["rgb"][k], bank["candidates"][k]
         what = [OUTCOMES[i] for i in bank["outcome"][k]]
         ok = np.array([w == "stable" for w in what])
-        p_scg = scg.predict_proba(patches_mod.extract_patches(rgb, cand, scg.input_px, scg.patch_px))
-        p_vis = vision.predict_proba(patches_mod.extract_patches(rgb, cand, vision.input_px, vision.patch_px))
+        depth = bank["depth"][k] if "depth" in bank else None
+        p_scg = candidate_probs(scg, rgb, depth, cand)
+        p_vis = candidate_probs(vision, rgb, depth, cand)
         idx = {
             "scg_top": int(np.argmax(p_scg)),
             "vision_top": int(np.argmax(p_vis)),

@@ -43,7 +43,8 @@ def load_networks(models: str | Path, kinds) -> dict:
 
 
 def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select: str) -> dict:
-    """{"vision_based"/"bayesian"/"bayesian_best": callable(rgb, rng) -> grasp} for the learned policies in ``wanted``.
+    """{"vision_based"/"bayesian"/"bayesian_best": callable(rgb, rng, allowed_windows, depth) -> grasp} for the
+    learned policies in ``wanted``.
 
     ``select``: the GRE window choice among positives ("random", as the paper, or
     "most_confident"). InputError when a learned policy is wanted and ``models`` is None or lacks

@@ -9,6 +9,9 @@ Stages, in order (each in its own subfolder of ``--out``), each a library call w
   models    the known-split checkpoints of the three networks, as ``table1 --models`` reads them
   metric    ``benchmarks.metric_consistency.run`` (Sec. V.A: our metric against Hogan's, and truth)
   table1    ``benchmarks.table1.run_table1`` (Sec. V.D) with both learned policies and the references
+  ceiling   ``benchmarks.candidate_ceiling.run`` on ``Preset.ceiling_scenes`` scenes per set (none:
+            skipped): all 54 candidates of the window Bayesian Grasp chose, simulated; the
+            in-window ceiling beside the SCG's, the vision network's and a random pick
   report    report.md with every number beside the paper's and the plots embedded
 
 Stage keys. A stage is reused when its key is unchanged and its outputs exist; ``stage.json`` in
@@ -57,6 +60,8 @@ class Preset:
     table1_attempts: int
     oracle_samples: int
     workers: int = 2
+    ceiling_scenes: int = 0
+    """Scenes per object set of the in-window ceiling stage (0: skipped); 54 trials each."""
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -75,6 +80,13 @@ class Preset:
         return TrainConfig.quick(**fields) if quick else TrainConfig(**fields)
 
 
+CEILING_SCENES_QUICK = 0
+"""The quick preset skips the in-window ceiling: it simulates 54 trials a scene (3.5-6 s on 2
+cores), and the 60 scenes per set it takes to tell the picks apart (80 % against 43-53 % known,
+intervals +-12 points) would cost 7-12 minutes, which the 15-minute budget does not have (ten
+scenes per set, 1-2 minutes, would give intervals of +-25 points). The report then names the
+command that measures it; ``tiny`` runs the stage on one scene per set, ``paper`` on 60."""
+
 PRESETS = {
     # the paper's data size (5 x 300 grasps, 3000 with the 180 deg copies), networks trained to
     # convergence, Table I with 30 attempts per object and policy: 15 minutes on 2 CPU cores
@@ -86,6 +98,7 @@ PRESETS = {
         metric_preset="quick",
         table1_attempts=30,
         oracle_samples=2,
+        ceiling_scenes=CEILING_SCENES_QUICK,
     ),
     # the end-to-end smoke test (tests/test_reproduce.py): every stage, every output, in minutes
     "tiny": Preset(
@@ -96,6 +109,7 @@ PRESETS = {
         metric_preset="tiny",
         table1_attempts=1,
         oracle_samples=2,
+        ceiling_scenes=1,
     ),
     "paper": Preset(
         "paper",
@@ -105,6 +119,7 @@ PRESETS = {
         metric_preset="paper",
         table1_attempts=50,
         oracle_samples=8,
+        ceiling_scenes=60,
     ),
 }
 
@@ -122,6 +137,7 @@ STAGE_CODE: dict[str, tuple[str, ...]] = {
     "models": (),  # copies checkpoints: no code of its own beyond this module's
     "metric": ("bayesgrasp.benchmarks.metric_consistency",),
     "table1": ("bayesgrasp.benchmarks.table1", "bayesgrasp.benchmarks.policies"),
+    "ceiling": ("bayesgrasp.benchmarks.candidate_ceiling",),
 }
 """The entry modules each stage runs (``eval`` for the three eval stages); their imports, followed
 through the package, are the source hashed into the stage key (``sources.source_set``)."""
@@ -258,7 +274,18 @@ class Pipeline:
             ("table1.csv", "table1.md", "table1.png"),
             lambda f: self._table1(f, models, t1_cfg),
         )
-        report = write_report(self.out, self.p, self.seed, ds, evals, metric, t1, self.times, self.reused, self.keys)
+        ceiling = None
+        if p.ceiling_scenes:
+            ceiling = self._stage(
+                "ceiling",
+                {"scenes": p.ceiling_scenes, "seed": seed, "sets": list(CEILING_SETS)},
+                ("models",),
+                tuple(f"{s}/candidate_ceiling.json" for s in CEILING_SETS),
+                lambda f: self._ceiling(f, models),
+            )
+        report = write_report(
+            self.out, self.p, self.seed, ds, evals, metric, t1, self.times, self.reused, self.keys, ceiling
+        )
         self.log(f"[reproduce] report: {report}")
         return report
 
@@ -292,7 +319,7 @@ class Pipeline:
         from bayesgrasp.learning import training
         from bayesgrasp.learning.vpt import load_vpt
 
-        data = load_vpt(vpt)
+        data = load_vpt(vpt, with_depth=cfg.depth_channel)
         training.evaluate(data, model, cfg, folder, holdout_objects=() if known_only else None, progress=False)
 
     @staticmethod
@@ -319,6 +346,19 @@ class Pipeline:
         learned = learned_policies(models, cfg.policies, "random")
         result = run_table1(cfg, learned, [], progress=False)
         write_outputs(result, folder, extra={"models": str(models), "select": "random", "novel_mesh": None})
+
+    def _ceiling(self, folder: Path, models: Path) -> None:
+        from bayesgrasp.benchmarks import candidate_ceiling as cc
+
+        for set_name in CEILING_SETS:
+            cfg = cc.CeilingConfig(scenes=self.p.ceiling_scenes, set_name=set_name, seed=self.seed)
+            (folder / set_name).mkdir()
+            doc = cc.run(cfg, models, progress=False, bank_path=folder / set_name / "bank.npz")
+            (folder / set_name / "candidate_ceiling.json").write_text(json.dumps(doc, indent=2, default=str))
+            self.log("[reproduce] ceiling: " + cc.format_lines(doc)[0])
+
+
+CEILING_SETS = ("known", "novel")
 
 
 # --------------------------------------------------------------------------- the report
@@ -368,6 +408,39 @@ def _find_acc(report: dict, *names: str):
     return None
 
 
+def ceiling_lines(ceiling: Path | None) -> list[str]:
+    """The report's paragraph on the in-window ceiling (``ceiling`` stage; a pointer when skipped)."""
+    from bayesgrasp.benchmarks.candidate_ceiling import MEASURES
+
+    head = (
+        "How much the policy structure allows (the in-window ceiling: all 54 candidates of the window Bayesian "
+        "Grasp chose, simulated; success = score > 0.85 on the target; scenes of the benchmark's own seeds):"
+    )
+    if ceiling is None:
+        return [
+            head,
+            "",
+            "- not run in this preset: `python -m bayesgrasp.benchmarks.candidate_ceiling --models "
+            "OUT/models --scenes 60`",
+            "",
+        ]
+    lines = [head, ""]
+    for set_name in CEILING_SETS:
+        doc = _read_json(ceiling / set_name / "candidate_ceiling.json")
+        s = doc.get("summary") or {}
+        if not s:
+            continue
+        parts = [
+            f"{m.replace('_', ' ')} {_pct(s[m]['rate'])} [{100 * s[m]['wilson'][0]:.0f}-{100 * s[m]['wilson'][1]:.0f}]"
+            for m in MEASURES
+        ]
+        lines.append(
+            f"- {set_name} set, {s['best']['n']} scenes: " + ", ".join(parts) + f"; headroom {_pct(s['headroom'])}"
+        )
+    lines.append("")
+    return lines
+
+
 def write_report(
     out: Path,
     p: Preset,
@@ -379,6 +452,7 @@ def write_report(
     times: dict,
     reused: dict,
     keys: dict,
+    ceiling: Path | None = None,
 ) -> Path:
     from bayesgrasp.core.paper import paper_table1
 
@@ -414,6 +488,7 @@ def write_report(
     else:
         lines.append("- (no paired comparison: the learned policies did not run)")
     lines.append("")
+    lines += ceiling_lines(ceiling)
     # dataset
     info = _read_json(ds / "info.json")
     lines += ["## 1. VPT dataset (Sec. III.B)", ""]

@@ -441,7 +441,7 @@ def run_table1(
     extra_novel: Sequence = (),
     progress: bool = True,
 ) -> Table1Result:
-    """Run Table I. ``learned`` maps "vision_based"/"bayesian" to callables (rgb, rng) -> grasp."""
+    """Run Table I. ``learned`` maps "vision_based"/"bayesian" to callables (rgb, rng, allowed_windows, depth) -> grasp."""
     from tqdm import tqdm
 
     from bayesgrasp.core.errors import SimulationError
@@ -510,7 +510,7 @@ def run_table1(
                 for p in active:
                     prng = np.random.default_rng([pol_seed, ALL_POLICIES.index(p)])
                     if p in LEARNED_POLICIES:
-                        grasps.append((p, learned[p](scene.rgb, prng, allowed)))
+                        grasps.append((p, learned[p](scene.rgb, prng, allowed, scene.depth)))
                     elif p == "random":
                         grasps.append((p, random_grasp(scene.object_mask, target, prng)))
                     elif p == "heuristic":

@@ -60,6 +60,11 @@ def inputs(tmp_path_factory) -> Path:
         f.attrs["schema_version"] = 1
     torch.save({"fc.weight": torch.zeros(2, 2)}, d / "wrong_weights.pt")
     torch.save([1, 2, 3], d / "list.pt")
+    import h5py as _h5
+
+    shutil.copy(d / "vpt.h5", d / "nodepth.h5")
+    with _h5.File(d / "nodepth.h5", "a") as f:
+        del f["scenes/depth"]
     from bayesgrasp.learning import training, vpt
 
     quick = training.TrainConfig(arch="cnn", input_px=32, epochs=1, batch_size=8, augment_180=False)
@@ -67,6 +72,10 @@ def inputs(tmp_path_factory) -> Path:
         vpt.synthetic_bar_data(np.random.default_rng(0), 2, 4), "gre", quick, d / "gre", progress=False
     )
     shutil.copy(gre.checkpoint, d / "gre.pt")
+    from bayesgrasp.learning import pretraining
+
+    tiny = pretraining.PretrainConfig(input_px=64, n_patches=16, epochs=1, batch_size=8)  # 64 px: not --quick's 32
+    pretraining.pretrain(vpt.load_vpt(d / "vpt.h5", with_depth=True), tiny, d / "pretext", progress=False)
     (d / "models_empty").mkdir()
     (d / "mesh_dir_nomanifest").mkdir()
     (d / "mesh_dir_badjson").mkdir()
@@ -271,6 +280,16 @@ CASES = [
     ("train-init-from-garbage", _train("--init-from", "{in}/garbage.pt"), 2, "cannot read"),
     ("train-init-from-not-ours", _train("--init-from", "{in}/wrong_weights.pt"), 2, "not a bayesgrasp checkpoint"),
     ("train-holdout", _train("--holdout", "yogurt"), 2, "--holdout 'yogurt' is not an object"),
+    ("train-depth-gre", _train("--model", "gre", "--depth-channel"), 2, "--depth-channel applies to the patch"),
+    (
+        "train-depth-no-depth",
+        ["train", "--data", "{in}/nodepth.h5", "--model", "scg", "--out", "r", "--quick", "--depth-channel"],
+        2,
+        "nodepth.h5 has no depth images",
+    ),
+    # a 64 px pretext backbone fits the 32 px network too (the plain CNN pools globally), but a
+    # 3-channel one cannot start a depth-channel network
+    ("train-init-from-pretext-rgb", _train("--init-from", "{in}/pretext/model.pt", "--depth-channel"), 2, "do not fit"),
     (
         "train-out-file",
         ["train", "--data", "{in}/vpt.h5", "--model", "scg", "--out", "{in}/a_file"],
@@ -285,6 +304,34 @@ CASES = [
     ),
     ("train-out-unwritable", ["train", "--data", "{in}/vpt.h5", "--model", "scg", "--out", UNWRITABLE], 2, UNWRITABLE),
     ("train-out-missing", ["train", "--data", "{in}/vpt.h5", "--model", "scg"], 2, "--out"),
+    # ------------------------------------------------------------------ pretrain
+    ("pretrain-no-data", ["pretrain", "--out", "p"], 2, "--data"),
+    ("pretrain-no-out", ["pretrain", "--data", "{in}/vpt.h5"], 2, "--out"),
+    ("pretrain-data-missing", ["pretrain", "--data", "{in}/gone.h5", "--out", "p"], 2, "gone.h5"),
+    ("pretrain-data-garbage", ["pretrain", "--data", "{in}/garbage.h5", "--out", "p"], 2, "garbage.h5"),
+    ("pretrain-no-depth", ["pretrain", "--data", "{in}/nodepth.h5", "--out", "p"], 2, "has no depth images"),
+    (
+        "pretrain-patches-zero",
+        ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--n-patches", "0"],
+        2,
+        "--n-patches",
+    ),
+    (
+        "pretrain-grid-huge",
+        ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--height-grid", "40"],
+        2,
+        "--height-grid must be at most 32",
+    ),
+    (
+        "pretrain-object-fraction",
+        ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--object-fraction", "1.5"],
+        2,
+        "--object-fraction must be in [0.0, 1.0], got 1.5",
+    ),
+    ("pretrain-lr-nan", ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--lr", "nan"], 2, "--lr must be a finite"),
+    ("pretrain-arch", ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--arch", "huge"], 2, "invalid choice"),
+    ("pretrain-out-file", ["pretrain", "--data", "{in}/vpt.h5", "--out", "{in}/a_file"], 2, "a_file is a file"),
+    ("pretrain-out-unwritable", ["pretrain", "--data", "{in}/vpt.h5", "--out", UNWRITABLE], 2, UNWRITABLE),
     # ------------------------------------------------------------------ eval
     (
         "eval-holdout-unknown",

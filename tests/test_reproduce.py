@@ -97,6 +97,9 @@ def test_every_output_file_is_written(tiny_run):
         "table1/table1.png",
         "table1/table1_config.json",
         "table1/table1_paired.json",
+        "ceiling/known/candidate_ceiling.json",
+        "ceiling/known/bank.npz",
+        "ceiling/novel/candidate_ceiling.json",
     ):
         assert (out / rel).is_file(), rel
     report = (out / "report.md").read_text()
@@ -131,13 +134,17 @@ def test_report_numbers_match_the_stage_outputs(tiny_run):
         if r["object"] != "average" and int(r["attempts"]) > 0:
             assert 0 <= int(r["successes"]) <= int(r["attempts"]) <= 1
     assert table_md.split("\n", 2)[2].strip() in report  # the report embeds the table unchanged
+    for set_name in ("known", "novel"):
+        s = json.loads((out / f"ceiling/{set_name}/candidate_ceiling.json").read_text())["summary"]
+        assert s["best"]["n"] == 1 and s["scg_top"]["successes"] <= s["best"]["successes"]
+        assert f"- {set_name} set, 1 scenes: scg top {100 * s['scg_top']['rate']:.0f} % [" in report
 
 
 def test_a_second_run_reuses_every_stage(tiny_run, capsys):
     before = {p: p.stat().st_mtime_ns for p in tiny_run.rglob("stage.json")}
     assert main(["reproduce", "--preset", "tiny", "--out", str(tiny_run)]) == 0
     out = capsys.readouterr().out
-    assert out.count("reused (inputs unchanged") == 7
+    assert out.count("reused (inputs unchanged") == 8
     assert {p: p.stat().st_mtime_ns for p in tiny_run.rglob("stage.json")} == before
     keys = json.loads((tiny_run / "reproduce_config.json").read_text())["stage_keys"]
     for stage in ("dataset", "eval_scg", "metric", "table1"):

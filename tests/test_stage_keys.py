@@ -37,11 +37,12 @@ def _changed(module: str, tmp_path: Path, extra: str) -> SourceIndex:
 @pytest.mark.parametrize(
     "module, reruns",
     [
-        ("bayesgrasp.sim.tactile", {"dataset", "metric", "table1"}),  # physics: not the training code
-        ("bayesgrasp.learning.training", {"eval", "table1"}),  # table1 loads the networks through it
+        ("bayesgrasp.sim.tactile", {"dataset", "metric", "table1", "ceiling"}),  # physics: not the training code
+        ("bayesgrasp.learning.training", {"eval", "table1", "ceiling"}),  # both load the networks through it
         ("bayesgrasp.datagen.sampling", {"dataset", "metric"}),  # imported inside a function by the metric
-        ("bayesgrasp.core.metric", {"dataset", "eval", "metric", "table1"}),
-        ("bayesgrasp.benchmarks.table1", {"table1"}),
+        ("bayesgrasp.core.metric", {"dataset", "eval", "metric", "table1", "ceiling"}),
+        ("bayesgrasp.benchmarks.table1", {"table1", "ceiling"}),  # the ceiling uses Table I's cell and seeds
+        ("bayesgrasp.benchmarks.candidate_ceiling", {"ceiling"}),
     ],
 )
 def test_a_changed_module_changes_the_digest_of_the_stages_that_run_it(baseline, tmp_path, module, reruns):

@@ -44,6 +44,11 @@ COMMANDS = (
     Command(
         "dataset", "bayesgrasp.cli.dataset", "inspect a VPT dataset file (counts, score histogram, COM signal check)"
     ),
+    Command(
+        "pretrain",
+        "bayesgrasp.cli.pretrain",
+        "self-supervised pretraining of the SCG / vision backbone (RGB patch -> height map, no labels)",
+    ),
     Command("train", "bayesgrasp.cli.train", "train the GRE, SCG or vision-baseline classifier on a VPT file"),
     Command(
         "eval", "bayesgrasp.cli.eval", "known-object and leave-one-object-out accuracy beside the paper's (Sec. V.B)"

@@ -12,6 +12,7 @@ from bayesgrasp.cli.train import (
     check_init_from,
     check_weights,
     estimate_text,
+    load_data,
     train_config_from_args,
 )
 from bayesgrasp.core.errors import InputError
@@ -66,9 +67,10 @@ def interrupted(args: argparse.Namespace) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from bayesgrasp.core.outputs import check_dir, staged_dir
-    from bayesgrasp.learning import training, vpt
+    from bayesgrasp.learning import training
 
     cfg = train_config_from_args(args)
+    cfg.check_kind(args.model)
     check_weights(cfg, args.model)
     check_init_from(cfg, args.model)
     if cfg.init_from is not None and not args.known_only:
@@ -77,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
             "so it would show each held-out object to its network; add --known-only"
         )
     out = check_dir(args.out)
-    data = vpt.load_vpt(args.data, allow_incomplete=args.allow_incomplete)
+    data = load_data(args, cfg)
     if args.holdout:
         dup = next((n for i, n in enumerate(args.holdout) if n in args.holdout[:i]), None)
         if dup is not None:

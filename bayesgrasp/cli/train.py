@@ -117,7 +117,9 @@ def check_init_from(cfg, kind: str) -> None:
 
     try:
         state = training.read_checkpoint(cfg.init_from)["state_dict"]
-        model, _ = networks.build_network(kind, cfg.arch, cfg.input_px, pretrained=False, patch_px=cfg.patch_px)
+        model, _ = networks.build_network(
+            kind, cfg.arch, cfg.input_px, pretrained=False, patch_px=cfg.patch_px, channels=cfg.channels(kind)
+        )
         training.init_from_state(model, state, cfg.init_from)
     except InputError as exc:
         raise InputError(f"--init-from: {exc}") from None
@@ -163,6 +165,17 @@ def add_data_args(p: argparse.ArgumentParser, model_default: str | None) -> None
     p.add_argument("--allow-incomplete", action="store_true", help="read a file whose 'complete' flag is false")
 
 
+def load_data(args: argparse.Namespace, cfg):
+    """The VPT file of ``--data``, with the depth images when ``cfg`` trains on the depth channel
+    (InputError when the file has none)."""
+    from bayesgrasp.learning import vpt
+
+    data = vpt.load_vpt(args.data, allow_incomplete=args.allow_incomplete, with_depth=cfg.depth_channel)
+    if cfg.depth_channel and data.depth is None:
+        raise InputError(f"--depth-channel: {args.data} has no depth images (/scenes/depth)")
+    return data
+
+
 def configure(p: argparse.ArgumentParser) -> None:
     """Add the ``train`` options to its parser."""
     add_data_args(p, model_default=None)
@@ -183,13 +196,14 @@ def interrupted(args: argparse.Namespace) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from bayesgrasp.core.outputs import check_dir, staged_dir
-    from bayesgrasp.learning import training, vpt
+    from bayesgrasp.learning import training
 
     cfg = train_config_from_args(args)
+    cfg.check_kind(args.model)
     check_weights(cfg, args.model)
     check_init_from(cfg, args.model)
     out = check_dir(args.out)
-    data = vpt.load_vpt(args.data, allow_incomplete=args.allow_incomplete)
+    data = load_data(args, cfg)
     if args.holdout is not None and args.holdout not in data.objects():
         raise InputError(
             f"--holdout {args.holdout!r} is not an object of {args.data}; valid: {', '.join(data.objects()) or '(none)'}"

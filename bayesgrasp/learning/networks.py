@@ -41,6 +41,16 @@ log = logging.getLogger(__name__)
 IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
 
+HEIGHT_MEAN = 0.05
+HEIGHT_STD = 0.1
+"""Normalisation of the optional fourth input channel, the height above the table in mm / 255
+(``patches.network_image``): the library's objects stand 20-110 mm tall (0.08-0.43), the table,
+most of a patch, is 0. Chosen so that the channel is of order 1 like the ImageNet-normalised
+colours; the first batch norm adapts it further."""
+
+CHANNELS = (3, 4)
+"""Input channels a network may take: RGB, or RGB and the height above the table (``--depth-channel``)."""
+
 
 @dataclasses.dataclass(frozen=True)
 class ModelKind:
@@ -124,6 +134,32 @@ def _replace_last_linear(model: nn.Module, n_out: int) -> None:
     setattr(parent, attr, nn.Linear(old.in_features, n_out))
 
 
+def _widen_first_conv(model: nn.Module, channels: int) -> None:
+    """Give ``model``'s first convolution ``channels`` inputs: the first three keep their (ImageNet
+    or fresh) filters, the added ones start at zero, so the widened network computes what the
+    RGB one did until training uses the new channel."""
+    name = next(n for n, m in model.named_modules() if isinstance(m, nn.Conv2d))
+    parent_name, _, attr = name.rpartition(".")
+    parent = model.get_submodule(parent_name) if parent_name else model
+    old: nn.Conv2d = getattr(parent, attr)
+    new = nn.Conv2d(
+        channels,
+        old.out_channels,
+        old.kernel_size,
+        old.stride,
+        old.padding,
+        old.dilation,
+        old.groups,
+        bias=old.bias is not None,
+    )
+    with torch.no_grad():
+        new.weight.zero_()
+        new.weight[:, : old.in_channels] = old.weight
+        if old.bias is not None:
+            new.bias.copy_(old.bias)
+    setattr(parent, attr, new)
+
+
 LOCAL_BACKBONES = ("cnn4", "cnn4s")
 """Backbones defined here rather than taken from torchvision (no ImageNet weights exist for them)."""
 
@@ -135,10 +171,16 @@ class PlainCNN(nn.Module):
     ``strided``: each block downsamples with a stride-2 convolution instead of the max-pool
     ("cnn4s"): 2.5 x faster to train, and 2-6 points less accurate on the SCG's known split."""
 
-    def __init__(self, widths: tuple[int, ...] = (16, 32, 64, 128), strided: bool = False, n_out: int = 1000) -> None:
+    def __init__(
+        self,
+        widths: tuple[int, ...] = (16, 32, 64, 128),
+        strided: bool = False,
+        n_out: int = 1000,
+        in_channels: int = 3,
+    ) -> None:
         super().__init__()
         layers: list[nn.Module] = []
-        c = 3
+        c = in_channels
         for w in widths:
             if strided:
                 layers += [
@@ -163,32 +205,41 @@ class GraspNet(nn.Module):
 
     ``patch_px``: for the patch networks (SCG, vision), the side [px] of the square of the global
     image cut around a grasp and scaled to ``input_px`` (``learning.patches``); the policy cuts
-    its candidates the same way. Saved in the checkpoint's metadata.
+    its candidates the same way. ``channels``: 3 (RGB) or 4 (RGB and the height above the table,
+    ``patches.network_image``). Both are saved in the checkpoint's metadata.
     """
 
-    def __init__(self, backbone: str, kind: str, arch_name: str, input_px: int, patch_px: int | None = None) -> None:
+    def __init__(
+        self, backbone: str, kind: str, arch_name: str, input_px: int, patch_px: int | None = None, channels: int = 3
+    ) -> None:
         super().__init__()
         from bayesgrasp.learning.patches import PATCH_PX
 
+        if channels not in CHANNELS:
+            raise InputError(f"channels must be one of {CHANNELS} (RGB, RGB + height), got {channels!r}")
         self.backbone_name, self.kind, self.arch_name, self.input_px = backbone, kind, arch_name, int(input_px)
         self.patch_px = int(patch_px or PATCH_PX)
+        self.channels = int(channels)
         if backbone in LOCAL_BACKBONES:
-            self.net = PlainCNN(strided=backbone == "cnn4s")
+            self.net = PlainCNN(strided=backbone == "cnn4s", in_channels=channels)
         else:
             self.net = torchvision.models.get_model(backbone, weights=None)
-        self.register_buffer("mean", torch.tensor(IMAGENET_MEAN).view(1, 3, 1, 1))
-        self.register_buffer("std", torch.tensor(IMAGENET_STD).view(1, 3, 1, 1))
+        extra = channels - 3
+        mean, std = IMAGENET_MEAN + (HEIGHT_MEAN,) * extra, IMAGENET_STD + (HEIGHT_STD,) * extra
+        self.register_buffer("mean", torch.tensor(mean).view(1, channels, 1, 1))
+        self.register_buffer("std", torch.tensor(std).view(1, channels, 1, 1))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.net((x - self.mean) / self.std)
 
     @torch.no_grad()
     def predict_proba(self, images: np.ndarray, batch_size: int = 64) -> np.ndarray:
-        """(N,) float64 P(label 1) for (N, n, n, 3) uint8 images at the network's input size."""
+        """(N,) float64 P(label 1) for (N, n, n, C) uint8 images at the network's input size and channels."""
         images = np.asarray(images)
-        if images.ndim != 4 or images.shape[1:] != (self.input_px, self.input_px, 3) or images.dtype != np.uint8:
+        shape = (self.input_px, self.input_px, self.channels)
+        if images.ndim != 4 or images.shape[1:] != shape or images.dtype != np.uint8:
             raise InputError(
-                f"images must be (N, {self.input_px}, {self.input_px}, 3) uint8, got {images.shape} {images.dtype}"
+                f"images must be (N, {', '.join(map(str, shape))}) uint8, got {images.shape} {images.dtype}"
             )
         was_training = self.training
         self.eval()
@@ -209,18 +260,22 @@ def build_network(
     weights_path: str | Path | None = None,
     patch_px: int | None = None,
     backbone: str | None = None,
+    channels: int = 3,
 ) -> tuple[GraspNet, str]:
     """A fresh ``GraspNet`` for ``kind`` ("gre", "scg", "vision") and the weights source it started from.
 
     With ``pretrained``, the ImageNet weights are loaded from ``weights_path`` (must exist) or, when
     that is None, from torchvision's cache if the file is there; the source string says which
     ("imagenet:<file>" or "scratch: ..."). Parameter initialisation uses torch's global RNG: seed
-    it (``training.train`` does, inside ``torch.random.fork_rng``).
+    it (``training.train`` does, inside ``torch.random.fork_rng``). ``channels`` 4 adds the height
+    channel: the plain CNN takes it in its first convolution; a torchvision backbone's first
+    convolution is widened after the ImageNet weights are loaded, the RGB filters kept and the
+    height filter started at zero (``_widen_first_conv``).
     """
     model_kind(kind)
     a = arch(arch_name)
     backbone = backbone or a.backbones[kind]  # a checkpoint names its own
-    net = GraspNet(backbone, kind, a.name, input_px or a.input_px, patch_px)
+    net = GraspNet(backbone, kind, a.name, input_px or a.input_px, patch_px, channels)
     source = "scratch: pretrained=False"
     if pretrained and backbone in LOCAL_BACKBONES:
         if weights_path is not None:
@@ -244,6 +299,8 @@ def build_network(
         else:
             source = f"scratch: no ImageNet weights at {file}"
     _replace_last_linear(net.net, 2)
+    if channels != 3 and backbone not in LOCAL_BACKBONES:
+        _widen_first_conv(net.net, channels)
     if a.bn_momentum is not None:
         for m in net.modules():
             if isinstance(m, nn.modules.batchnorm._BatchNorm):

@@ -66,6 +66,35 @@ def extract_patch(
     return cv2.warpAffine(image, m, (input_px, input_px), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
 
+def height_above_table_mm(depth_m: np.ndarray) -> np.ndarray:
+    """(H, W) float32 height above the table [mm] from a top-down depth image (H, W) [m].
+
+    The table is taken as the median depth (it fills most of every scene's image: the objects
+    cover under a fifth of it), so no camera constant is needed; depths below the table plane
+    (none on a flat table) give 0."""
+    depth_m = np.asarray(depth_m, dtype=np.float32)
+    if depth_m.ndim != 2:
+        raise InputError(f"depth must be (H, W) [m], got shape {depth_m.shape}")
+    return np.clip((np.median(depth_m) - depth_m) * 1000.0, 0.0, None).astype(np.float32)
+
+
+def network_image(rgb: np.ndarray, depth_m: np.ndarray | None, channels: int) -> np.ndarray:
+    """The image a patch network of ``channels`` inputs cuts its patches from: ``rgb`` (H, W, 3)
+    uint8 itself for 3, and for 4 with the height above the table appended as a fourth uint8
+    channel, 1 mm per level, clipped at 255 mm (the library's tallest object stands 110 mm); the
+    depth channel of ``--depth-channel`` (``depth_m`` (H, W) [m] of the same camera is then
+    required)."""
+    if channels == 3:
+        return rgb
+    if depth_m is None:
+        raise InputError("this network takes the depth channel (4 inputs): give the scene's depth image too")
+    depth_m = np.asarray(depth_m)
+    if depth_m.shape != rgb.shape[:2]:
+        raise InputError(f"depth must be {rgb.shape[:2]} like the rgb image, got {depth_m.shape}")
+    height = np.clip(np.rint(height_above_table_mm(depth_m)), 0, 255).astype(np.uint8)
+    return np.concatenate([rgb, height[..., None]], axis=2)
+
+
 def window_candidates(origin: tuple[int, int]) -> np.ndarray:
     """(54, 3) float array of candidate grasps (u, v, angle_deg) in global pixels for a window origin."""
     x0, y0 = float(origin[0]), float(origin[1])

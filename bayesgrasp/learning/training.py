@@ -3,7 +3,9 @@
 ``train(data, kind, cfg, out_dir)`` fits one classifier and writes, in ``out_dir``:
 
 - ``model.pt``: ``{"state_dict", "config", "model_kind", "arch", "backbone", "input_px",
-  "label_rule", "threshold", "seed", "weights_source", "holdout_object", "format"}``;
+  "patch_px", "channels", "label_rule", "threshold", "seed", "weights_source", "holdout_object",
+  "format"}`` (``channels`` 4: the depth channel, ``TrainConfig.depth_channel``; a checkpoint
+  without the key is RGB);
 - ``config.json``: the same metadata (no weights) plus the split sizes and final accuracies;
 - ``history.csv`` and ``history.png``: per-epoch loss and accuracy, train and test.
 
@@ -111,6 +113,11 @@ class TrainConfig:
     patience: int = _field(0, "early stopping: stop after this many epochs without a lower validation loss (0: off)")
     min_epochs: int = _field(1, "early stopping: train at least this many epochs")
     class_weighting: bool = _field(False, "weight the loss by inverse class frequency of the training set")
+    depth_channel: bool = _field(
+        False,
+        "patch networks (scg, vision): add the height above the table from the depth image as a fourth input "
+        "channel (the paper uses RGB only)",
+    )
     max_train_samples: int | None = _field(None, "cap on training samples, a seeded random subset (default: all)")
     max_test_samples: int | None = _field(None, "cap on test samples, a seeded random subset (default: all)")
     seed: int = _field(0, "seed of the split, the initialisation and the batch order")
@@ -180,6 +187,19 @@ class TrainConfig:
         )
         base.update(overrides)
         return cls(**base)
+
+    def channels(self, kind: str) -> int:
+        """Input channels of a ``kind`` network under this config: 4 with the depth channel
+        (patch networks only; ``check_kind`` refuses it for the GRE), else 3."""
+        return 4 if self.depth_channel and networks.model_kind(kind).sample == "patch" else 3
+
+    def check_kind(self, kind: str) -> None:
+        """InputError when this config cannot train a ``kind`` network."""
+        if self.depth_channel and networks.model_kind(kind).sample != "patch":
+            raise InputError(
+                f"--depth-channel applies to the patch networks (scg, vision), not {kind!r}: "
+                "the GRE's windows stay RGB as in the paper"
+            )
 
     def resolved(self, kind: str) -> TrainConfig:
         """This config with ``batch_size`` and ``input_px`` filled in for model kind ``kind``."""
@@ -263,6 +283,7 @@ def make_splits(
     """
     mk = networks.model_kind(kind)
     cfg = cfg.resolved(kind)
+    cfg.check_kind(kind)
     rng = np.random.default_rng(cfg.seed)
     if holdout_object is not None and holdout_object not in data.objects():
         raise UnknownNameError(
@@ -284,7 +305,10 @@ def make_splits(
             )
         is_val = _split_ids(data.grasp_row[train_idx], cfg.val_fraction, rng)
         val_idx, train_idx = train_idx[is_val], train_idx[~is_val]
-        sets = [vpt.PatchDataset(data, n, mk.threshold, idx, cfg.patch_px) for idx in (train_idx, val_idx, test_idx)]
+        ch = cfg.channels(kind)
+        sets = [
+            vpt.PatchDataset(data, n, mk.threshold, idx, cfg.patch_px, ch) for idx in (train_idx, val_idx, test_idx)
+        ]
     else:
         wpx = windows_mod.WINDOW_PX
         if holdout_object is None:
@@ -470,6 +494,7 @@ def train(
 
     mk = networks.model_kind(model_kind)
     cfg = cfg.resolved(model_kind)
+    cfg.check_kind(model_kind)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     init_state = read_checkpoint(cfg.init_from)["state_dict"] if cfg.init_from else None  # checked before any work
@@ -501,6 +526,7 @@ def train(
                 pretrained=cfg.pretrained,
                 weights_path=cfg.weights_path,
                 patch_px=cfg.patch_px,
+                channels=cfg.channels(model_kind),
             )
             if init_state is not None:
                 n_init = init_from_state(model, init_state, cfg.init_from)
@@ -572,6 +598,7 @@ def train(
         "backbone": model.backbone_name,
         "input_px": model.input_px,
         "patch_px": model.patch_px,
+        "channels": model.channels,
         "label_rule": mk.label_rule,
         "threshold": mk.threshold,
         "seed": cfg.seed,
@@ -710,6 +737,11 @@ def load_checkpoint(path: str | Path, device: str = "cpu", kinds: tuple[str, ...
     ``kinds``: the model kinds accepted (e.g. ``("scg", "vision")``); another raises ``InputError``.
     """
     ckpt = read_checkpoint(path)
+    if ckpt["model_kind"] == "pretext":
+        raise InputError(
+            f"{path} is a self-supervised pretraining checkpoint ({ckpt.get('pretext', 'pretext task')}), not a "
+            "classifier: start a training from it with --init-from"
+        )
     if kinds is not None and ckpt["model_kind"] not in kinds:
         raise InputError(f"{path} holds a {ckpt['model_kind']!r} network; expected one of: {', '.join(kinds)}")
     model, _ = networks.build_network(
@@ -719,6 +751,7 @@ def load_checkpoint(path: str | Path, device: str = "cpu", kinds: tuple[str, ...
         pretrained=False,
         patch_px=ckpt.get("patch_px"),
         backbone=ckpt.get("backbone"),
+        channels=int(ckpt.get("channels", 3)),
     )
     model.load_state_dict(ckpt["state_dict"])
     return model.to(device).eval()

@@ -363,13 +363,37 @@ class WindowDataset(Dataset):
 
 
 class PatchDataset(Dataset):
-    """SCG / vision samples: one patch per grasp at its own (u, v, angle); label score > threshold."""
+    """SCG / vision samples: one patch per grasp at its own (u, v, angle); label score > threshold.
+
+    ``channels`` 4: the patches also carry the height above the table (``patches.network_image``),
+    which needs ``data.depth`` (``load_vpt(..., with_depth=True)``).
+    """
 
     def __init__(
-        self, data: VPTData, input_px: int, threshold: float, grasps=None, patch_px: int = patches_mod.PATCH_PX
+        self,
+        data: VPTData,
+        input_px: int,
+        threshold: float,
+        grasps=None,
+        patch_px: int = patches_mod.PATCH_PX,
+        channels: int = 3,
     ) -> None:
         self.data, self.input_px, self.threshold, self.patch_px = data, int(input_px), float(threshold), int(patch_px)
         self.indices = np.arange(data.n_grasps) if grasps is None else np.asarray(grasps, dtype=np.int64)
+        if channels not in (3, 4):
+            raise InputError(f"channels must be 3 (RGB) or 4 (RGB + height), got {channels!r}")
+        if channels == 4 and data.depth is None:
+            raise InputError("the depth channel needs the scenes' depth images: load the file with with_depth=True")
+        self.channels = int(channels)
+        self._scene_images: dict[int, np.ndarray] = {}
+
+    def scene_image(self, s: int) -> np.ndarray:
+        """(H, W, channels) uint8 image of scene ``s`` the patches are cut from."""
+        if self.channels == 3:
+            return self.data.rgb[s]
+        if s not in self._scene_images:
+            self._scene_images[s] = patches_mod.network_image(self.data.rgb[s], self.data.depth[s], self.channels)
+        return self._scene_images[s]
 
     @property
     def labels(self) -> np.ndarray:
@@ -382,7 +406,7 @@ class PatchDataset(Dataset):
         g = int(self.indices[i])
         d = self.data
         return patches_mod.extract_patch(
-            d.rgb[d.scene_index[g]],
+            self.scene_image(int(d.scene_index[g])),
             float(d.u_px[g]),
             float(d.v_px[g]),
             float(d.angle_deg[g]),

@@ -1,0 +1,275 @@
+"""Self-supervised pretraining of the patch networks' backbone on the simulator's own images.
+
+Pretext task: from the RGB patch of a random grasp configuration (u, v, angle) cut exactly as
+the SCG and the vision network cut theirs (``learning.patches``), regress the coarse height map
+of the same square, ``height_grid`` x ``height_grid`` cells of height above the table [mm]
+from the depth image of the same camera. No grasp trial and no label goes in: only the scenes'
+RGB-D images, so the backbone can be trained on any number of rendered scenes, and what it
+learns is geometry the stability of a grasp depends on (where the object is, how far it
+reaches past the finger line, how tall it is) rather than the labels' noise. A cross-modal
+pretext (RGB -> depth) was chosen over rotation prediction (Gidaris et al. 2018) because our
+patches are already rotated to the finger line, so their orientation carries no signal, and
+over contrastive learning (SimCLR), whose large batches and long schedules do not fit two CPU
+cores.
+
+Why hand-written: torchvision and PyTorch have no self-supervised trainer; the loop is the
+plain regression loop of ``training.train`` with the MSE loss.
+
+The result is a checkpoint of the usual format (``training.CHECKPOINT_FORMAT``) with
+``model_kind = "pretext"`` and a ``height_grid**2``-output head; it cannot make decisions
+(``training.load_checkpoint`` refuses it) and is used as ``TrainConfig.init_from`` for the SCG
+or the vision network (``bayesgrasp train --init-from DIR/model.pt``), whose head stays fresh.
+The patches are sampled from the scenes of the training dataset (unlabelled use); ``bayesgrasp
+eval`` refuses ``--init-from`` with leave-one-object-out trainings, which would see the held-out
+object's images through it.
+
+Sampling: ``object_fraction`` of the patches are centred on a random object pixel (the policy's
+candidates lie on or near objects), the rest anywhere in the image at least half a window from
+the border; angles uniform in [0, 180) deg. Seeded by ``PretrainConfig.seed``
+(``numpy.random.default_rng`` for the patches and the split, torch's RNG inside
+``torch.random.fork_rng`` for the initialisation and batch order).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import math
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+
+from bayesgrasp import __version__
+from bayesgrasp.core.errors import InputError, check_count
+from bayesgrasp.core.options import option
+from bayesgrasp.learning import networks, vpt
+from bayesgrasp.learning import patches as patches_mod
+
+log = logging.getLogger(__name__)
+
+PRETEXT_KIND = "pretext"
+"""``model_kind`` of a pretraining checkpoint."""
+
+HEIGHT_SCALE_MM = 50.0
+"""Heights are regressed in units of 50 mm (objects of the library stand 20-110 mm tall), so the
+targets are of order 1, like the inputs."""
+
+
+@dataclasses.dataclass(frozen=True)
+class PretrainConfig:
+    """Settings of one pretraining; the defaults fit the quick preset's SCG (plain CNN, 32 px, 160 px patch)."""
+
+    arch: str = option(
+        "cnn",
+        "architecture family of the backbone (the plain CNN: the quick preset's SCG and vision)",
+        choices=("cnn",),
+    )
+    input_px: int = option(32, "network input side [px] (must match the training that starts from it)")
+    patch_px: int = option(160, "field of view of the patch [px = mm at the table] (as the SCG's --patch-px)")
+    n_patches: int = option(12000, "patches sampled from the scenes (a random grasp configuration each)")
+    height_grid: int = option(8, "the pretext target: height map of the patch on this many x this many cells")
+    object_fraction: float = option(0.75, "share of patches centred on an object pixel (the rest anywhere)")
+    epochs: int = option(12, "passes over the patches")
+    batch_size: int = option(64, "batch size")
+    lr: float = option(0.02, "SGD learning rate (momentum 0.9)")
+    val_fraction: float = option(0.1, "share of the patches kept out to report the pretext's validation error")
+    augment_180: bool = option(True, "sample from the 180-degree-rotated copy of every scene too (as the training)")
+    seed: int = option(0, "seed of the patch sampling, the split, the initialisation and the batch order")
+    num_threads: int | None = option(None, "torch CPU threads (default: torch's)")
+
+    def __post_init__(self) -> None:
+        if self.arch != "cnn":
+            raise InputError(f"PretrainConfig.arch must be 'cnn' (the plain CNN), got {self.arch!r}")
+        check_count("PretrainConfig.input_px", self.input_px, 32, 1024, "the backbones downsample 32 x")
+        if self.input_px % 16:
+            raise InputError(
+                f"PretrainConfig.input_px must be a multiple of 16 (4 pooling stages), got {self.input_px}"
+            )
+        check_count("PretrainConfig.patch_px", self.patch_px, 16, 400, "the global image is 400 x 300 px")
+        check_count("PretrainConfig.n_patches", self.n_patches, 16, 1_000_000)
+        check_count("PretrainConfig.height_grid", self.height_grid, 1, self.input_px, "the input side")
+        check_count("PretrainConfig.epochs", self.epochs, 1, 10_000)
+        check_count("PretrainConfig.batch_size", self.batch_size, 2, 4096, "batch norm needs 2")
+        check_count("PretrainConfig.seed", self.seed, 0, 2**63 - 1)
+        if self.num_threads is not None:
+            check_count("PretrainConfig.num_threads", self.num_threads, 1, 1024)
+        for name, lo, hi in (("object_fraction", 0.0, 1.0), ("val_fraction", 0.0, 0.5)):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and lo <= v <= hi):
+                raise InputError(f"PretrainConfig.{name} must be in [{lo}, {hi}], got {v!r}")
+        if not (isinstance(self.lr, (int, float)) and math.isfinite(self.lr) and self.lr > 0):
+            raise InputError(f"PretrainConfig.lr must be a finite number > 0, got {self.lr!r}")
+
+
+def sample_configurations(data: vpt.VPTData, n: int, object_fraction: float, rng: np.random.Generator) -> np.ndarray:
+    """(n, 4) float64 rows (scene, u_px, v_px, angle_deg): ``object_fraction`` on object pixels."""
+    w, h = data.image_size
+    margin = 50.0
+    scenes = rng.integers(0, data.n_scenes, size=n)
+    on_object = rng.random(n) < object_fraction
+    u = rng.uniform(margin, w - 1 - margin, size=n)
+    v = rng.uniform(margin, h - 1 - margin, size=n)
+    for i in np.flatnonzero(on_object):
+        ys, xs = np.nonzero(data.object_mask[scenes[i]])
+        if len(xs):
+            j = rng.integers(len(xs))
+            u[i], v[i] = float(xs[j]), float(ys[j])
+    angle = rng.uniform(0.0, 180.0, size=n)
+    return np.stack([scenes.astype(np.float64), u, v, angle], axis=1)
+
+
+def pretext_samples(
+    data: vpt.VPTData, configs: np.ndarray, input_px: int, patch_px: int, grid: int
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """(images (n, 3, input_px, input_px) uint8, targets (n, grid * grid) float32 heights / 50 mm)."""
+    if data.depth is None:
+        raise InputError("pretraining needs the scenes' depth images: load the dataset with with_depth=True")
+    heights = {}
+    images = np.empty((len(configs), input_px, input_px, 3), dtype=np.uint8)
+    targets = np.empty((len(configs), grid * grid), dtype=np.float32)
+    for i, (s, u, v, a) in enumerate(configs):
+        s = int(s)
+        if s not in heights:
+            heights[s] = patches_mod.height_above_table_mm(data.depth[s])
+        images[i] = patches_mod.extract_patch(data.rgb[s], u, v, a, input_px, patch_px)
+        hp = patches_mod.extract_patch(heights[s], u, v, a, input_px, patch_px)
+        targets[i] = cv2.resize(hp, (grid, grid), interpolation=cv2.INTER_AREA).reshape(-1) / HEIGHT_SCALE_MM
+    return torch.from_numpy(np.ascontiguousarray(images.transpose(0, 3, 1, 2))), torch.from_numpy(targets)
+
+
+def pretext_network(cfg: PretrainConfig, mean_target: torch.Tensor) -> networks.GraspNet:
+    """The SCG's plain CNN with a pretext head: the last feature map (128 x n/16 x n/16 at input
+    n), flattened, to ``height_grid**2`` heights. Not the classifier's global average pool: a
+    pooled feature has lost where things are, and a height *map* is about where (measured: on
+    the synthetic bars of the tests the pooled head got 0.77 of the constant answer's error).
+    The head starts at the constant answer (zero weights, the mean map as bias). Its state dict
+    is the backbone's tensors in order, then the head's weight and bias, as
+    ``training.init_from_state`` expects (it drops the last two)."""
+    model, _ = networks.build_network("scg", cfg.arch, cfg.input_px, pretrained=False, patch_px=cfg.patch_px)
+    with torch.no_grad():
+        n_features = model.net.features(torch.zeros(1, 3, cfg.input_px, cfg.input_px)).numel()
+    head = torch.nn.Linear(n_features, cfg.height_grid**2)
+    with torch.no_grad():
+        head.weight.zero_()
+        head.bias.copy_(mean_target)
+    model.net.pool = torch.nn.Identity()
+    model.net.classifier = torch.nn.Sequential(torch.nn.Flatten(), head)
+    return model
+
+
+@dataclasses.dataclass(frozen=True)
+class PretrainResult:
+    checkpoint: Path
+    train_rmse_mm: float
+    validation_rmse_mm: float
+    constant_rmse_mm: float
+    """RMSE of answering the training set's mean height map everywhere: the bar to beat."""
+    epochs: int
+    seconds: float
+
+
+def pretrain(data: vpt.VPTData, cfg: PretrainConfig, out_dir: str | Path, progress: bool = True) -> PretrainResult:
+    """Pretrain a patch backbone on ``data``'s scenes (RGB-D) and write ``out_dir/model.pt`` and config.json."""
+    from tqdm.auto import tqdm
+
+    t_start = time.perf_counter()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if data.depth is None:
+        raise InputError("pretraining needs the scenes' depth images: load the dataset with with_depth=True")
+    if cfg.augment_180:
+        data = data.with_180_augmentation()
+    rng = np.random.default_rng(cfg.seed)
+    configs = sample_configurations(data, cfg.n_patches, cfg.object_fraction, rng)
+    x, y = pretext_samples(data, configs, cfg.input_px, cfg.patch_px, cfg.height_grid)
+    is_val = rng.random(len(x)) < cfg.val_fraction
+    x_tr, y_tr = x[~is_val], y[~is_val]
+    x_va, y_va = x[is_val], y[is_val]
+    old_threads = torch.get_num_threads()
+    if cfg.num_threads:
+        torch.set_num_threads(cfg.num_threads)
+    try:
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(cfg.seed)
+            model = pretext_network(cfg, y_tr.mean(0))
+            opt = torch.optim.SGD(model.parameters(), lr=cfg.lr, momentum=0.9)
+            sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=cfg.epochs)
+            gen = torch.Generator().manual_seed(cfg.seed)
+            bar = tqdm(range(cfg.epochs), desc="pretrain (RGB -> height map)", unit="epoch", disable=not progress)
+            train_mse = float("nan")
+            for _ in bar:
+                model.train()
+                order = torch.randperm(len(x_tr), generator=gen)
+                total, seen = 0.0, 0
+                for i in range(0, len(order) - 1, cfg.batch_size):
+                    idx = order[i : i + cfg.batch_size]
+                    if len(idx) < 2:
+                        continue
+                    loss = torch.nn.functional.mse_loss(model(x_tr[idx].float().div_(255.0)), y_tr[idx])
+                    opt.zero_grad()
+                    loss.backward()
+                    opt.step()
+                    total += loss.item() * len(idx)
+                    seen += len(idx)
+                sched.step()
+                train_mse = total / max(seen, 1)
+                bar.set_postfix(rmse_mm=f"{math.sqrt(train_mse) * HEIGHT_SCALE_MM:.1f}")
+            val_mse = _mse(model, x_va, y_va)
+    finally:
+        torch.set_num_threads(old_threads)
+    constant = float(((y_va - y_tr.mean(0)) ** 2).mean()) if len(y_va) else float("nan")
+    result = PretrainResult(
+        checkpoint=out_dir / "model.pt",
+        train_rmse_mm=math.sqrt(train_mse) * HEIGHT_SCALE_MM,
+        validation_rmse_mm=math.sqrt(val_mse) * HEIGHT_SCALE_MM if val_mse == val_mse else float("nan"),
+        constant_rmse_mm=math.sqrt(constant) * HEIGHT_SCALE_MM if constant == constant else float("nan"),
+        epochs=cfg.epochs,
+        seconds=time.perf_counter() - t_start,
+    )
+    from bayesgrasp.learning.training import CHECKPOINT_FORMAT
+
+    meta = {
+        "format": CHECKPOINT_FORMAT,
+        "model_kind": PRETEXT_KIND,
+        "pretext": f"RGB patch -> {cfg.height_grid} x {cfg.height_grid} height map above the table [/ 50 mm]",
+        "config": dataclasses.asdict(cfg),
+        "arch": cfg.arch,
+        "backbone": model.backbone_name,
+        "input_px": model.input_px,
+        "patch_px": model.patch_px,
+        "seed": cfg.seed,
+    }
+    torch.save({**meta, "state_dict": {k: v.cpu() for k, v in model.state_dict().items()}}, result.checkpoint)
+    summary = {
+        **meta,
+        "n_train": int(len(x_tr)),
+        "n_validation": int(len(x_va)),
+        "train_rmse_mm": result.train_rmse_mm,
+        "validation_rmse_mm": result.validation_rmse_mm,
+        "constant_rmse_mm": result.constant_rmse_mm,
+        "seconds": result.seconds,
+        "bayesgrasp_version": __version__,
+        "torch_version": torch.__version__,
+        "dataset": {"schema_version": data.schema_version, "seed": data.seed, "n_scenes": data.n_scenes},
+    }
+    (out_dir / "config.json").write_text(json.dumps(_finite(summary), indent=2) + "\n")
+    return result
+
+
+@torch.no_grad()
+def _mse(model: networks.GraspNet, x: torch.Tensor, y: torch.Tensor) -> float:
+    if len(x) == 0:
+        return float("nan")
+    model.eval()
+    pred = torch.cat([model(x[i : i + 256].float().div_(255.0)) for i in range(0, len(x), 256)])
+    return float(((pred - y) ** 2).mean())
+
+
+def _finite(o):
+    if isinstance(o, dict):
+        return {k: _finite(v) for k, v in o.items()}
+    return None if isinstance(o, float) and not math.isfinite(o) else o
