@@ -47,7 +47,7 @@ def _bayesgrasp(*args: str, cwd: Path, **kw) -> subprocess.Popen:
 # ------------------------------------------------------------------------------- the registry
 def test_one_registry_names_every_command_once():
     names = [c.name for c in cli.COMMANDS]
-    assert len(names) == len(set(names)) == 9
+    assert len(names) == len(set(names)) == 10
     import importlib
 
     for c in cli.COMMANDS:
