@@ -408,8 +408,9 @@ def _find_acc(report: dict, *names: str):
     return None
 
 
-def ceiling_lines(ceiling: Path | None) -> list[str]:
-    """The report's paragraph on the in-window ceiling (``ceiling`` stage; a pointer when skipped)."""
+def ceiling_lines(ceiling: Path | None, models: Path) -> list[str]:
+    """The report's paragraph on the in-window ceiling (``ceiling`` stage; when it was skipped, the
+    command that measures it with the run's ``models``)."""
     from bayesgrasp.benchmarks.candidate_ceiling import MEASURES
 
     head = (
@@ -420,8 +421,8 @@ def ceiling_lines(ceiling: Path | None) -> list[str]:
         return [
             head,
             "",
-            "- not run in this preset: `python -m bayesgrasp.benchmarks.candidate_ceiling --models "
-            "OUT/models --scenes 60`",
+            f"- not run in this preset (54 trials a scene): `python -m bayesgrasp.benchmarks.candidate_ceiling "
+            f"--models {models} --scenes 60 [--set novel]`",
             "",
         ]
     lines = [head, ""]
@@ -488,7 +489,7 @@ def write_report(
     else:
         lines.append("- (no paired comparison: the learned policies did not run)")
     lines.append("")
-    lines += ceiling_lines(ceiling)
+    lines += ceiling_lines(ceiling, out / "models")
     # dataset
     info = _read_json(ds / "info.json")
     lines += ["## 1. VPT dataset (Sec. III.B)", ""]
