@@ -18,6 +18,7 @@ Use from a benchmark (Table I), with checkpoints written by ``bayesgrasp train``
     bayesian = load_policy("runs/gre/model.pt", "runs/scg/model.pt")        # GRE + SCG
     vision = load_policy("runs/gre/model.pt", "runs/vision/model.pt")       # GRE + vision net
     u, v, angle_deg = bayesian.grasp(rgb, rng)   # rgb (300, 400, 3) uint8, rng np.random.Generator
+    u, v, angle_deg = bayesian.grasp(rgb, rng, depth=depth)  # networks trained with --depth-channel
 
 ``u``, ``v`` [px] and ``angle_deg`` [deg] in [0, 180) follow docs/dataset_schema.md (u column,
 v row, angle of the finger line from +u towards -v), i.e. what ``sim.Grasp`` takes. ``policy(rgb,

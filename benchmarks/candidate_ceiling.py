@@ -166,8 +166,8 @@ BANK_KEYS = (
 folder of the networks that chose the windows."""
 
 OPTIONAL_BANK_KEYS = ("depth",)
-"""Arrays a bank may lack: ``depth`` (S, 300, 400) float32 [m] (banks saved before it was kept
-rank RGB networks only)."""
+"""Arrays a bank may lack: ``depth`` (S, 300, 400) float32 [m], the scenes' depth images. Banks
+saved before it was kept lack it; they can rank RGB networks only."""
 
 
 def save_bank(bank: dict, path: Path) -> None:

@@ -243,13 +243,16 @@ class Pipeline:
         train_cfg = p.train_config(seed)
         evals = {}
         for model, known_only in EVALS:
-            params = {"model": model, "train": dataclasses.asdict(train_cfg), "known_only": known_only}
+            cfg_m = train_cfg
+            if model == "gre" and train_cfg.depth_channel:  # the GRE's windows stay RGB (paper)
+                cfg_m = dataclasses.replace(train_cfg, depth_channel=False)
+            params = {"model": model, "train": dataclasses.asdict(cfg_m), "known_only": known_only}
             evals[model] = self._stage(
                 f"eval_{model}",
                 params,
                 ("dataset",),
                 ("report.json", "known/model.pt"),
-                lambda f, m=model, k=known_only: self._eval(f, vpt, m, k, train_cfg),
+                lambda f, m=model, k=known_only, c=cfg_m: self._eval(f, vpt, m, k, c),
             )
         models = self._stage(
             "models",
@@ -408,7 +411,7 @@ def _find_acc(report: dict, *names: str):
     return None
 
 
-def ceiling_lines(ceiling: Path | None, models: Path) -> list[str]:
+def ceiling_lines(ceiling: Path | None, models: Path, seed: int = 0) -> list[str]:
     """The report's paragraph on the in-window ceiling (``ceiling`` stage; when it was skipped, the
     command that measures it with the run's ``models``)."""
     from bayesgrasp.benchmarks.candidate_ceiling import MEASURES
@@ -421,8 +424,9 @@ def ceiling_lines(ceiling: Path | None, models: Path) -> list[str]:
         return [
             head,
             "",
-            f"- not run in this preset (54 trials a scene): `python -m bayesgrasp.benchmarks.candidate_ceiling "
-            f"--models {models} --scenes 60 [--set novel]`",
+            "- not run in this preset (54 trials a scene); per set: `python -m bayesgrasp.benchmarks.candidate_ceiling "
+            f"--models {models} --scenes 60 --seed {seed} --set SET --out {models.parent / 'ceiling' / 'SET'}` "
+            "(SET: known, novel)",
             "",
         ]
     lines = [head, ""]
@@ -489,7 +493,7 @@ def write_report(
     else:
         lines.append("- (no paired comparison: the learned policies did not run)")
     lines.append("")
-    lines += ceiling_lines(ceiling, out / "models")
+    lines += ceiling_lines(ceiling, out / "models", seed)
     # dataset
     info = _read_json(ds / "info.json")
     lines += ["## 1. VPT dataset (Sec. III.B)", ""]

@@ -387,7 +387,8 @@ def attribute(mask: np.ndarray, names: Sequence[str], grasped: str, u: float, v:
 
 
 # --------------------------------------------------------------------------- the run
-PolicyFn = Callable[[np.ndarray, np.random.Generator], tuple[float, float, float]]
+PolicyFn = Callable[[np.ndarray, np.random.Generator, "np.ndarray | None", np.ndarray], tuple[float, float, float]]
+"""A learned policy: (rgb, rng, allowed_windows, depth) -> (u_px, v_px, angle_deg) (``TwoPhasePolicy.grasp``)."""
 
 
 def set_objects(set_name: str, extra_novel: Sequence = ()) -> list[list]:

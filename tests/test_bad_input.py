@@ -74,7 +74,7 @@ def inputs(tmp_path_factory) -> Path:
     shutil.copy(gre.checkpoint, d / "gre.pt")
     from bayesgrasp.learning import pretraining
 
-    tiny = pretraining.PretrainConfig(input_px=64, n_patches=16, epochs=1, batch_size=8)  # 64 px: not --quick's 32
+    tiny = pretraining.PretrainConfig(n_patches=16, epochs=1, batch_size=8)  # --quick's 32 px and 160 px patch
     pretraining.pretrain(vpt.load_vpt(d / "vpt.h5", with_depth=True), tiny, d / "pretext", progress=False)
     (d / "models_empty").mkdir()
     (d / "mesh_dir_nomanifest").mkdir()
@@ -287,9 +287,30 @@ CASES = [
         2,
         "nodepth.h5 has no depth images",
     ),
-    # a 64 px pretext backbone fits the 32 px network too (the plain CNN pools globally), but a
-    # 3-channel one cannot start a depth-channel network
-    ("train-init-from-pretext-rgb", _train("--init-from", "{in}/pretext/model.pt", "--depth-channel"), 2, "do not fit"),
+    (
+        "train-init-from-pretext-rgb",
+        _train("--init-from", "{in}/pretext/model.pt", "--depth-channel"),
+        2,
+        "its first convolution takes 3 input channels, this network 4",
+    ),
+    (
+        "train-init-from-pretext-size",
+        _train("--init-from", "{in}/pretext/model.pt", "--input-px", "64"),
+        2,
+        "was pretrained on input_px 32, this training uses 64",
+    ),
+    (
+        "train-init-from-pretext-patch",
+        _train("--init-from", "{in}/pretext/model.pt", "--patch-px", "96"),
+        2,
+        "was pretrained on patch_px 160, this training uses 96: give --patch-px 160",
+    ),
+    (
+        "train-init-from-holdout",
+        _train("--init-from", "{in}/pretext/model.pt", "--holdout", "screw"),
+        2,
+        "with --holdout screw: the checkpoint saw every object",
+    ),
     (
         "train-out-file",
         ["train", "--data", "{in}/vpt.h5", "--model", "scg", "--out", "{in}/a_file"],

@@ -110,13 +110,27 @@ def check_weights(cfg, kind: str) -> None:
 
 def check_init_from(cfg, kind: str) -> None:
     """InputError unless ``cfg.init_from`` (when given) is a bayesgrasp checkpoint whose tensors fit
-    a ``kind`` network of ``cfg`` (``training.init_from_state``); checked before any output."""
+    a ``kind`` network of ``cfg`` (``training.init_from_state``) and, for a pretraining checkpoint,
+    whose input size and patch field of view are the training's; checked before any output."""
     if cfg.init_from is None:
         return
     from bayesgrasp.learning import networks, training
 
     try:
-        state = training.read_checkpoint(cfg.init_from)["state_dict"]
+        ckpt = training.read_checkpoint(cfg.init_from)
+        state = ckpt["state_dict"]
+        if ckpt.get("model_kind") == "pretext":  # it learned patches of one size and field of view
+            r = cfg.resolved(kind)
+            for name, theirs, ours in (
+                ("input_px", ckpt.get("input_px"), r.input_px),
+                ("patch_px", ckpt.get("patch_px"), r.patch_px),
+            ):
+                if theirs != ours:
+                    flag = "--" + name.replace("_", "-")
+                    raise InputError(
+                        f"{cfg.init_from} was pretrained on {name} {theirs}, this training uses {ours}: "
+                        f"give {flag} {theirs}, or pretrain with {flag} {ours}"
+                    )
         model, _ = networks.build_network(
             kind, cfg.arch, cfg.input_px, pretrained=False, patch_px=cfg.patch_px, channels=cfg.channels(kind)
         )
@@ -202,6 +216,11 @@ def run(args: argparse.Namespace) -> int:
     cfg.check_kind(args.model)
     check_weights(cfg, args.model)
     check_init_from(cfg, args.model)
+    if cfg.init_from is not None and args.holdout is not None:
+        raise InputError(
+            f"--init-from {cfg.init_from} with --holdout {args.holdout}: the checkpoint saw every object's images, "
+            "so it would show the held-out object to the network; train the held-out split from scratch"
+        )
     out = check_dir(args.out)
     data = load_data(args, cfg)
     if args.holdout is not None and args.holdout not in data.objects():

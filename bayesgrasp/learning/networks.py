@@ -18,8 +18,10 @@ ImageNet weights: a backbone loads them when the torchvision checkpoint file is 
 ``weights_path``; otherwise it is trained from scratch. Nothing is ever downloaded. The source
 used is logged and returned, and stored in every checkpoint.
 
-A ``GraspNet`` takes float images (N, 3, n, n) in [0, 1] and normalises them itself with the
-ImageNet mean and std, so a checkpoint holds everything inference needs.
+A ``GraspNet`` takes float images (N, C, n, n) in [0, 1], C = 3 (RGB) or 4 (RGB and the height
+above the table, ``--depth-channel``), and normalises them itself (ImageNet mean and std for the
+colours, ``HEIGHT_MEAN`` / ``HEIGHT_STD`` for the height), so a checkpoint holds everything
+inference needs.
 """
 
 from __future__ import annotations

@@ -76,7 +76,11 @@ class PretrainConfig:
     epochs: int = option(12, "passes over the patches")
     batch_size: int = option(64, "batch size")
     lr: float = option(0.02, "SGD learning rate (momentum 0.9)")
-    val_fraction: float = option(0.1, "share of the patches kept out to report the pretext's validation error")
+    val_fraction: float = option(
+        0.1,
+        "share of the patches kept out to report the pretext's validation error (patches of the same scenes: a "
+        "check that the regression learned, not a held-out-scene figure)",
+    )
     augment_180: bool = option(True, "sample from the 180-degree-rotated copy of every scene too (as the training)")
     seed: int = option(0, "seed of the patch sampling, the split, the initialisation and the batch order")
     num_threads: int | None = option(None, "torch CPU threads (default: torch's)")
@@ -84,7 +88,7 @@ class PretrainConfig:
     def __post_init__(self) -> None:
         if self.arch != "cnn":
             raise InputError(f"PretrainConfig.arch must be 'cnn' (the plain CNN), got {self.arch!r}")
-        check_count("PretrainConfig.input_px", self.input_px, 32, 1024, "the backbones downsample 32 x")
+        check_count("PretrainConfig.input_px", self.input_px, 32, 1024)
         if self.input_px % 16:
             raise InputError(
                 f"PretrainConfig.input_px must be a multiple of 16 (4 pooling stages), got {self.input_px}"
@@ -150,8 +154,10 @@ def pretext_network(cfg: PretrainConfig, mean_target: torch.Tensor) -> networks.
     is the backbone's tensors in order, then the head's weight and bias, as
     ``training.init_from_state`` expects (it drops the last two)."""
     model, _ = networks.build_network("scg", cfg.arch, cfg.input_px, pretrained=False, patch_px=cfg.patch_px)
+    model.eval()  # the shape probe must not enter the batch-norm statistics
     with torch.no_grad():
         n_features = model.net.features(torch.zeros(1, 3, cfg.input_px, cfg.input_px)).numel()
+    model.train()
     head = torch.nn.Linear(n_features, cfg.height_grid**2)
     with torch.no_grad():
         head.weight.zero_()

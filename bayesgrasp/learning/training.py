@@ -305,9 +305,10 @@ def make_splits(
             )
         is_val = _split_ids(data.grasp_row[train_idx], cfg.val_fraction, rng)
         val_idx, train_idx = train_idx[is_val], train_idx[~is_val]
-        ch = cfg.channels(kind)
+        ch, cache = cfg.channels(kind), {}  # one cache of 4-channel scene images for the three sets
         sets = [
-            vpt.PatchDataset(data, n, mk.threshold, idx, cfg.patch_px, ch) for idx in (train_idx, val_idx, test_idx)
+            vpt.PatchDataset(data, n, mk.threshold, idx, cfg.patch_px, ch, scene_cache=cache)
+            for idx in (train_idx, val_idx, test_idx)
         ]
     else:
         wpx = windows_mod.WINDOW_PX
@@ -364,7 +365,8 @@ def _cap(ds: Dataset, cap: int | None, rng: np.random.Generator) -> Dataset:
 
 
 def materialise(ds: Dataset) -> tuple[torch.Tensor, torch.Tensor]:
-    """(images (N, 3, n, n) uint8, labels (N,) int64) of every sample of ``ds``, computed once.
+    """(images (N, C, n, n) uint8, labels (N,) int64) of every sample of ``ds``, computed once
+    (C: the dataset's channels, 3 or 4).
 
     Training reads batches from these tensors: the patches and windows are cut once per
     training instead of once per epoch (at 64 px, 3000 patches are 37 MB).
@@ -372,7 +374,8 @@ def materialise(ds: Dataset) -> tuple[torch.Tensor, torch.Tensor]:
     base, idx = (ds.dataset, list(ds.indices)) if isinstance(ds, Subset) else (ds, range(len(ds)))
     n = len(idx)
     if n == 0:
-        return torch.zeros((0, 3, 1, 1), dtype=torch.uint8), torch.zeros(0, dtype=torch.int64)
+        c = getattr(base, "channels", 3)
+        return torch.zeros((0, c, 1, 1), dtype=torch.uint8), torch.zeros(0, dtype=torch.int64)
     images = np.stack([base.image(int(i)) for i in idx])
     labels = np.asarray(base.labels)[np.asarray(idx, dtype=np.int64)]
     return torch.from_numpy(np.ascontiguousarray(images.transpose(0, 3, 1, 2))), torch.from_numpy(
@@ -386,7 +389,7 @@ def _as_float(x: torch.Tensor, device: str) -> torch.Tensor:
 
 @torch.no_grad()
 def predict(model: networks.GraspNet, images: torch.Tensor, batch_size: int = 256) -> torch.Tensor:
-    """(N, 2) logits of ``model`` in eval mode for uint8 ``images`` (N, 3, n, n)."""
+    """(N, 2) logits of ``model`` in eval mode for uint8 ``images`` (N, C, n, n), C its channels."""
     was_training = model.training
     model.eval()
     device = model.mean.device
@@ -692,7 +695,8 @@ def _write_history(history: list[EpochRecord], out_dir: Path, title: str, best_e
 def init_from_state(model: networks.GraspNet, state: dict, name: str | Path = "the checkpoint") -> int:
     """Copy into ``model`` the tensors of ``state`` (a checkpoint's ``state_dict``) except the last
     linear layer's (the 2-output head stays fresh) and the input normalisation; returns how many.
-    Used to start the SCG or the vision network from the trained GRE. Tensors are paired in order
+    Used to start the SCG or the vision network from the trained GRE or from a pretraining
+    checkpoint (``learning.pretraining``: its head is the last weight and bias too). Tensors are paired in order
     (state-dict order is layer order), and every pair must agree in shape: so a network of the same
     layout pairs name with name, and the plain CNN's max-pool ("cnn4") and strided ("cnn4s")
     variants pair their convolution and batch-norm tensors, which sit at other indices.
@@ -706,6 +710,12 @@ def init_from_state(model: networks.GraspNet, state: dict, name: str | Path = "t
         return tuple(mine[a].shape) == tuple(state[b].shape)
 
     if len(own) != len(src) or not all(fits(a, b) for a, b in zip(own, src)):
+        src_in = next((int(state[k].shape[1]) for k in src if state[k].ndim == 4), None)
+        if src_in is not None and src_in != model.channels:
+            raise InputError(
+                f"init_from {name}: its first convolution takes {src_in} input channels, this network "
+                f"{model.channels} (--depth-channel adds one): start from a checkpoint with as many"
+            )
         raise InputError(
             f"init_from {name}: its tensors do not fit a {model.backbone_name} network ({model.arch_name}); "
             "give a checkpoint of the same architecture family"

@@ -192,7 +192,8 @@ def load_vpt(path: str | Path, *, with_depth: bool = False, allow_incomplete: bo
     The file is opened and checked by ``bayesgrasp.datagen.reader.open_vpt`` (schema versions 1
     and 2): ``InputError`` for a missing file, an unknown ``schema_version``, a missing dataset,
     inconsistent shapes, or (unless ``allow_incomplete``) a file whose ``complete`` flag is false.
-    ``with_depth`` also loads ``/scenes/depth`` (the networks use RGB only, as the paper).
+    ``with_depth`` also loads ``/scenes/depth`` (for pretraining and ``--depth-channel``; the
+    paper's networks use RGB only).
     """
     from bayesgrasp.datagen.reader import open_vpt
 
@@ -366,7 +367,9 @@ class PatchDataset(Dataset):
     """SCG / vision samples: one patch per grasp at its own (u, v, angle); label score > threshold.
 
     ``channels`` 4: the patches also carry the height above the table (``patches.network_image``),
-    which needs ``data.depth`` (``load_vpt(..., with_depth=True)``).
+    which needs ``data.depth`` (``load_vpt(..., with_depth=True)``); the 4-channel scene images
+    (0.48 MB each) are made once per scene and kept in ``scene_cache``, a dict the datasets of one
+    split may share (``training.make_splits`` does).
     """
 
     def __init__(
@@ -377,6 +380,7 @@ class PatchDataset(Dataset):
         grasps=None,
         patch_px: int = patches_mod.PATCH_PX,
         channels: int = 3,
+        scene_cache: dict | None = None,
     ) -> None:
         self.data, self.input_px, self.threshold, self.patch_px = data, int(input_px), float(threshold), int(patch_px)
         self.indices = np.arange(data.n_grasps) if grasps is None else np.asarray(grasps, dtype=np.int64)
@@ -385,7 +389,7 @@ class PatchDataset(Dataset):
         if channels == 4 and data.depth is None:
             raise InputError("the depth channel needs the scenes' depth images: load the file with with_depth=True")
         self.channels = int(channels)
-        self._scene_images: dict[int, np.ndarray] = {}
+        self._scene_images: dict[int, np.ndarray] = {} if scene_cache is None else scene_cache
 
     def scene_image(self, s: int) -> np.ndarray:
         """(H, W, channels) uint8 image of scene ``s`` the patches are cut from."""
