@@ -90,6 +90,10 @@ def _train(*extra: str) -> list[str]:
     return ["train", "--data", "{in}/vpt.h5", "--model", "scg", "--out", "runs/x", "--quick", *extra]
 
 
+def _pretrain(*extra: str) -> list[str]:
+    return ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", *extra]
+
+
 def _datagen(*extra: str) -> list[str]:
     return ["datagen", "--objects", "screw", "--grasps-per-object", "2", "--out", "d.h5", *extra]
 
@@ -331,26 +335,16 @@ CASES = [
     ("pretrain-data-missing", ["pretrain", "--data", "{in}/gone.h5", "--out", "p"], 2, "gone.h5"),
     ("pretrain-data-garbage", ["pretrain", "--data", "{in}/garbage.h5", "--out", "p"], 2, "garbage.h5"),
     ("pretrain-no-depth", ["pretrain", "--data", "{in}/nodepth.h5", "--out", "p"], 2, "has no depth images"),
-    (
-        "pretrain-patches-zero",
-        ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--n-patches", "0"],
-        2,
-        "--n-patches",
-    ),
-    (
-        "pretrain-grid-huge",
-        ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--height-grid", "40"],
-        2,
-        "--height-grid must be at most 32",
-    ),
+    ("pretrain-patches-zero", _pretrain("--n-patches", "0"), 2, "--n-patches"),
+    ("pretrain-grid-huge", _pretrain("--height-grid", "40"), 2, "--height-grid must be at most 32"),
     (
         "pretrain-object-fraction",
-        ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--object-fraction", "1.5"],
+        _pretrain("--object-fraction", "1.5"),
         2,
         "--object-fraction must be in [0.0, 1.0], got 1.5",
     ),
-    ("pretrain-lr-nan", ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--lr", "nan"], 2, "--lr must be a finite"),
-    ("pretrain-arch", ["pretrain", "--data", "{in}/vpt.h5", "--out", "p", "--arch", "huge"], 2, "invalid choice"),
+    ("pretrain-lr-nan", _pretrain("--lr", "nan"), 2, "--lr must be a finite"),
+    ("pretrain-arch", _pretrain("--arch", "huge"), 2, "invalid choice"),
     ("pretrain-out-file", ["pretrain", "--data", "{in}/vpt.h5", "--out", "{in}/a_file"], 2, "a_file is a file"),
     ("pretrain-out-unwritable", ["pretrain", "--data", "{in}/vpt.h5", "--out", UNWRITABLE], 2, UNWRITABLE),
     # ------------------------------------------------------------------ eval

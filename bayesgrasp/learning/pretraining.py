@@ -46,7 +46,7 @@ import torch
 from bayesgrasp import __version__
 from bayesgrasp.core.errors import InputError, check_count
 from bayesgrasp.core.options import option
-from bayesgrasp.learning import networks, vpt
+from bayesgrasp.learning import networks, training, vpt
 from bayesgrasp.learning import patches as patches_mod
 
 log = logging.getLogger(__name__)
@@ -236,10 +236,8 @@ def pretrain(data: vpt.VPTData, cfg: PretrainConfig, out_dir: str | Path, progre
         epochs=cfg.epochs,
         seconds=time.perf_counter() - t_start,
     )
-    from bayesgrasp.learning.training import CHECKPOINT_FORMAT
-
     meta = {
-        "format": CHECKPOINT_FORMAT,
+        "format": training.CHECKPOINT_FORMAT,
         "model_kind": PRETEXT_KIND,
         "pretext": f"RGB patch -> {cfg.height_grid} x {cfg.height_grid} height map above the table [/ 50 mm]",
         "config": dataclasses.asdict(cfg),
@@ -262,20 +260,10 @@ def pretrain(data: vpt.VPTData, cfg: PretrainConfig, out_dir: str | Path, progre
         "torch_version": torch.__version__,
         "dataset": {"schema_version": data.schema_version, "seed": data.seed, "n_scenes": data.n_scenes},
     }
-    (out_dir / "config.json").write_text(json.dumps(_finite(summary), indent=2) + "\n")
+    (out_dir / "config.json").write_text(json.dumps(training._no_nan(summary), indent=2) + "\n")
     return result
 
 
-@torch.no_grad()
 def _mse(model: networks.GraspNet, x: torch.Tensor, y: torch.Tensor) -> float:
-    if len(x) == 0:
-        return float("nan")
-    model.eval()
-    pred = torch.cat([model(x[i : i + 256].float().div_(255.0)) for i in range(0, len(x), 256)])
-    return float(((pred - y) ** 2).mean())
-
-
-def _finite(o):
-    if isinstance(o, dict):
-        return {k: _finite(v) for k, v in o.items()}
-    return None if isinstance(o, float) and not math.isfinite(o) else o
+    """Mean squared error of ``model`` (eval mode, ``training.predict``) on uint8 ``x`` against ``y``."""
+    return float(((training.predict(model, x) - y) ** 2).mean()) if len(x) else float("nan")

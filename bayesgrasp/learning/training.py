@@ -653,12 +653,13 @@ def _json_default(o):
 
 
 def _no_nan(o):
-    """``o`` with NaN floats (accuracy of an empty test set) replaced by None, for strict JSON."""
+    """``o`` with NaN and infinite floats (accuracy of an empty test set, a diverged loss) replaced by None,
+    for strict JSON."""
     if isinstance(o, dict):
         return {k: _no_nan(v) for k, v in o.items()}
     if isinstance(o, (list, tuple)):
         return [_no_nan(v) for v in o]
-    if isinstance(o, (float, np.floating)) and math.isnan(o):
+    if isinstance(o, (float, np.floating)) and not math.isfinite(o):
         return None
     return o
 
