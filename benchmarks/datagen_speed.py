@@ -37,6 +37,9 @@ from pathlib import Path
 
 import numpy as np
 
+from bayesgrasp.core.options import Parser, run_guarded
+from bayesgrasp.core.outputs import atomic_write_text, check_dir
+
 OBJECTS = ("metal_bar", "yogurt")
 GRASPS_PER_SCENE = 10
 
@@ -220,7 +223,7 @@ def run(quick: bool) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument(
         "--quick", action="store_true", help="40 trials per speed run (default 1000), memory at 100 and 300 trials"
     )
@@ -230,57 +233,61 @@ def main(argv: list[str] | None = None) -> int:
     if a.memory_child:
         _memory_child(int(a.memory_child[0]), a.memory_child[1])
         return 0
-    res = run(a.quick)
-    b = res["bare_physics"]
-    print(
-        f"objects {', '.join(res['objects'])}; {b['steps_per_trial']} physics steps per trial; "
-        f"{res['cpu_count']} CPUs (shared machines: ratios only within this run)"
-    )
-    print(f"{'':<44}{'trials/s':>10}{'/ bare 0-ctrl':>15}{'/ bare open-loop':>18}")
-    print(f"{'bare Batch.rollout, zero control, 1 thread':<44}{b['zero_control_trials_per_s']:>10.2f}")
-    print(f"{'bare Batch.rollout, open-loop control':<44}{b['open_loop_control_trials_per_s']:>10.2f}")
-    print(f"{'Cell.run_trials (batch of ' + str(b['nsim']) + ')':<44}{b['run_trials_trials_per_s']:>10.2f}")
-    for r in res["end_to_end"]:
-        label = (
-            f"datagen, {r['workers']} worker(s) x {r['threads_per_worker']} thread(s), "
-            f"{'warm' if r['warm'] else 'cold'}, {r['trials']} trials"
+
+    def body() -> int:
+        out = check_dir(a.out)  # refused now, not after minutes of measuring
+        res = run(a.quick)
+        b = res["bare_physics"]
+        print(
+            f"objects {', '.join(res['objects'])}; {b['steps_per_trial']} physics steps per trial; "
+            f"{res['cpu_count']} CPUs (shared machines: ratios only within this run)"
+        )
+        print(f"{'':<44}{'trials/s':>10}{'/ bare 0-ctrl':>15}{'/ bare open-loop':>18}")
+        print(f"{'bare Batch.rollout, zero control, 1 thread':<44}{b['zero_control_trials_per_s']:>10.2f}")
+        print(f"{'bare Batch.rollout, open-loop control':<44}{b['open_loop_control_trials_per_s']:>10.2f}")
+        print(f"{'Cell.run_trials (batch of ' + str(b['nsim']) + ')':<44}{b['run_trials_trials_per_s']:>10.2f}")
+        for r in res["end_to_end"]:
+            label = (
+                f"datagen, {r['workers']} worker(s) x {r['threads_per_worker']} thread(s), "
+                f"{'warm' if r['warm'] else 'cold'}, {r['trials']} trials"
+            )
+            print(
+                f"{label:<44}{r['trials_per_s']:>10.2f}{r['ratio_to_bare_zero_control']:>15.2f}"
+                f"{r['ratio_to_bare_open_loop']:>18.2f}"
+            )
+        starts = ", ".join(f"{r['engine_start_s']:.1f}" for r in res["end_to_end"] if r["warm"])
+        print(
+            "(bounds: the faster of two measurements, before and after the end-to-end runs; ratios are against "
+            "(workers x threads) x the one-thread bound; warm: the engine's pool started and warmed before the clock, "
+            f"which took {starts} s)"
         )
         print(
-            f"{label:<44}{r['trials_per_s']:>10.2f}{r['ratio_to_bare_zero_control']:>15.2f}"
-            f"{r['ratio_to_bare_open_loop']:>18.2f}"
+            "cores the runs got (CPU s / wall s; a loaded machine gives 2 workers less than 2): "
+            + ", ".join(
+                f"{r['workers']}x{r['threads_per_worker']} {'warm' if r['warm'] else 'cold'} {r['cores_used']:.2f}"
+                for r in res["end_to_end"]
+            )
         )
-    starts = ", ".join(f"{r['engine_start_s']:.1f}" for r in res["end_to_end"] if r["warm"])
-    print(
-        "(bounds: the faster of two measurements, before and after the end-to-end runs; ratios are against "
-        "(workers x threads) x the one-thread bound; warm: the engine's pool started and warmed before the clock, "
-        f"which took {starts} s)"
-    )
-    print(
-        "cores the runs got (CPU s / wall s; a loaded machine gives 2 workers less than 2): "
-        + ", ".join(
-            f"{r['workers']}x{r['threads_per_worker']} {'warm' if r['warm'] else 'cold'} {r['cores_used']:.2f}"
-            for r in res["end_to_end"]
-        )
-    )
-    print(
-        f"2 workers over 1: x{res['speedup_2_workers_over_1_cold']:.2f} cold (pool start included), "
-        f"x{res['speedup_2_workers_over_1_warm']:.2f} warm; 2 threads over 1 (one worker, warm): "
-        f"x{res['speedup_2_threads_over_1_warm']:.2f}; the same file from every run: {res['same_file_for_every_run']}"
-    )
-    for m in res["peak_memory"]:
         print(
-            f"peak RSS, bayesgrasp.datagen.generate, 1 worker, {m['trials']:>5} trials: {m['peak_rss_mib']:7.0f} MiB"
-            f"  ({m['wall_s']:.0f} s, file {m['file_mib']:.1f} MiB)"
+            f"2 workers over 1: x{res['speedup_2_workers_over_1_cold']:.2f} cold (pool start included), "
+            f"x{res['speedup_2_workers_over_1_warm']:.2f} warm; 2 threads over 1 (one worker, warm): "
+            f"x{res['speedup_2_threads_over_1_warm']:.2f}; the same file from every run: {res['same_file_for_every_run']}"
         )
-    print(
-        f"memory growth {res['peak_memory'][0]['trials']} -> {res['peak_memory'][1]['trials']} trials: "
-        f"x{res['memory_growth_ratio']:.3f}"
-    )
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "datagen_speed.json").write_text(json.dumps({"args": vars(a), "results": res}, indent=2))
-    print(f"saved {out / 'datagen_speed.json'}")
-    return 0
+        for m in res["peak_memory"]:
+            print(
+                f"peak RSS, bayesgrasp.datagen.generate, 1 worker, {m['trials']:>5} trials: {m['peak_rss_mib']:7.0f} MiB"
+                f"  ({m['wall_s']:.0f} s, file {m['file_mib']:.1f} MiB)"
+            )
+        print(
+            f"memory growth {res['peak_memory'][0]['trials']} -> {res['peak_memory'][1]['trials']} trials: "
+            f"x{res['memory_growth_ratio']:.3f}"
+        )
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "datagen_speed.json", json.dumps({"args": vars(a), "results": res}, indent=2))
+        print(f"saved {out / 'datagen_speed.json'}")
+        return 0
+
+    return run_guarded("python -m bayesgrasp.benchmarks.datagen_speed", body)
 
 
 if __name__ == "__main__":

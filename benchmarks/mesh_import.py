@@ -29,6 +29,9 @@ from pathlib import Path
 
 import numpy as np
 
+from bayesgrasp.core.options import Parser, run_guarded
+from bayesgrasp.core.outputs import atomic_write_text, check_dir
+
 TARGET_COLD_S = 20.0
 EXTRA_S = 1.0
 LIMITS = {"penetration_m": 1e-3, "drift_m": 1e-3, "speed_m_s": 1e-3, "spin_rad_s": 1e-2}
@@ -152,34 +155,38 @@ def run(skip_default: bool = False) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", default="results/benchmarks", help="folder for mesh_import.json")
     p.add_argument("--skip-default", action="store_true", help="skip the slow library settings")
     a = p.parse_args(argv)
-    res = run(a.skip_default)
-    print(
-        f"{'mesh':<8}{'faces':>7}{'V/hull':>8}  {'settings':<9}{'cold s':>8}{'warm s':>8}{'hulls':>6}{'vol err':>9}  settle"
-    )
-    for name, r in res.items():
-        for settings in ("user", "default"):
-            if settings not in r:
-                continue
-            x = r[settings]
-            print(
-                f"{name:<8}{r['faces']:>7}{r['volume_over_hull']:>8.3f}  {settings:<9}{x['cold_s']:>8.1f}"
-                f"{x['warm_s']:>8.2f}{x['hulls']:>6}{100 * x['hull_volume_error']:>8.1f}%  "
-                f"{'pass' if x['settle']['passed'] else 'FAIL'}"
-            )
-    worst = max(r["user"]["cold_s"] for r in res.values())
-    print(
-        f"slowest cold import with the user-mesh settings: {worst:.1f} s (target <= {TARGET_COLD_S:g} s: "
-        f"{'met' if worst <= TARGET_COLD_S else 'NOT met'})"
-    )
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "mesh_import.json").write_text(json.dumps({"args": vars(a), "results": res}, indent=2))
-    print(f"saved {out / 'mesh_import.json'}")
-    return 0
+
+    def body() -> int:
+        out = check_dir(a.out)  # refused now, not after minutes of measuring
+        res = run(a.skip_default)
+        print(
+            f"{'mesh':<8}{'faces':>7}{'V/hull':>8}  {'settings':<9}{'cold s':>8}{'warm s':>8}{'hulls':>6}{'vol err':>9}  settle"
+        )
+        for name, r in res.items():
+            for settings in ("user", "default"):
+                if settings not in r:
+                    continue
+                x = r[settings]
+                print(
+                    f"{name:<8}{r['faces']:>7}{r['volume_over_hull']:>8.3f}  {settings:<9}{x['cold_s']:>8.1f}"
+                    f"{x['warm_s']:>8.2f}{x['hulls']:>6}{100 * x['hull_volume_error']:>8.1f}%  "
+                    f"{'pass' if x['settle']['passed'] else 'FAIL'}"
+                )
+        worst = max(r["user"]["cold_s"] for r in res.values())
+        print(
+            f"slowest cold import with the user-mesh settings: {worst:.1f} s (target <= {TARGET_COLD_S:g} s: "
+            f"{'met' if worst <= TARGET_COLD_S else 'NOT met'})"
+        )
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "mesh_import.json", json.dumps({"args": vars(a), "results": res}, indent=2))
+        print(f"saved {out / 'mesh_import.json'}")
+        return 0
+
+    return run_guarded("python -m bayesgrasp.benchmarks.mesh_import", body)
 
 
 if __name__ == "__main__":

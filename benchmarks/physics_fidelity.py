@@ -53,6 +53,8 @@ import numpy as np
 
 from bayesgrasp.core.errors import InputError, check_positive
 from bayesgrasp.core.metric import CLASS_NAMES, score_tactile, score_tactile_twist
+from bayesgrasp.core.options import Parser, run_guarded
+from bayesgrasp.core.outputs import check_dir, staged_dir
 from bayesgrasp.core.truth_class import truth_class
 
 STABLE = 3
@@ -248,11 +250,12 @@ def collect_dataset(path: str | Path) -> list[dict]:
     import h5py
 
     from bayesgrasp.core.errors import UnknownNameError
+    from bayesgrasp.datagen.reader import open_vpt
     from bayesgrasp.sim.objects.registry import get_object
 
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"dataset not found: {str(path)!r}")
+    with open_vpt(path):  # refuses a missing, non-HDF5 or non-VPT file in one line
+        pass
     with h5py.File(path, "r") as f:
         g = {k: f["grasps"][k][()] for k in f["grasps"]}
         names = [json.loads(s) for s in f["scenes/object_names"].asstr()[()]]
@@ -488,9 +491,7 @@ def print_summary(s: dict) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
-        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
-    )
+    p = Parser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument(
         "--preset", choices=sorted(PRESETS), default="quick", help="simulated grasps: quick (default) or full"
     )
@@ -500,27 +501,35 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = p.parse_args(argv)
     cfg = PRESETS[a.preset]
-    t0 = time.perf_counter()
-    try:
+    out = Path(a.out) if a.out else Path("results/physics_fidelity") / ("dataset" if a.dataset else cfg.preset)
+
+    def body() -> int:
+        check_dir(out)  # refused now, not after minutes of simulating
+        t0 = time.perf_counter()
         if a.dataset:
             rows = collect_dataset(a.dataset)
             source = {"dataset": str(a.dataset)}
         else:
             rows = collect_simulated(cfg, a.seed, progress=not a.no_progress)
             source = {"simulated": cfg.preset, "seed": a.seed}
-    except InputError as exc:
-        p.error(str(exc))
-    summary = analyse(rows, cfg)
-    import mujoco
+        summary = analyse(rows, cfg)
+        import mujoco
 
-    summary.update(
-        {"source": source, "config": cfg.to_dict(), "wall_s": time.perf_counter() - t0, "mujoco": mujoco.__version__}
-    )
-    out = Path(a.out) if a.out else Path("results/physics_fidelity") / ("dataset" if a.dataset else cfg.preset)
-    write_outputs(out, rows, summary, f"physics fidelity: {json.dumps(source)}")
-    print_summary(summary)
-    print(f"wrote {out}/")
-    return 0
+        summary.update(
+            {
+                "source": source,
+                "config": cfg.to_dict(),
+                "wall_s": time.perf_counter() - t0,
+                "mujoco": mujoco.__version__,
+            }
+        )
+        with staged_dir(out) as tmp:  # every file or none
+            write_outputs(tmp, rows, summary, f"physics fidelity: {json.dumps(source)}")
+        print_summary(summary)
+        print(f"wrote {out}/")
+        return 0
+
+    return run_guarded("python -m bayesgrasp.benchmarks.physics_fidelity", body)
 
 
 if __name__ == "__main__":

@@ -29,9 +29,11 @@ import argparse
 import dataclasses
 import json
 import time
-from pathlib import Path
 
 import numpy as np
+
+from bayesgrasp.core.options import Parser, run_guarded
+from bayesgrasp.core.outputs import atomic_write_text, check_dir
 
 TARGET_AGREEMENT = 0.97
 FLOOR_SHIFT_PX = 1e-6
@@ -160,7 +162,7 @@ def run(grasps_per_object: int = 100, seed: int = 0, nthread: int = 1, grasps_pe
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--grasps-per-object", type=int, default=100, help="grasps per known object (default 100)")
     p.add_argument("--seed", type=int, default=0, help="master seed of placements, grasps and trials (default 0)")
     p.add_argument("--nthread", type=int, default=1, help="simulation threads (default 1)")
@@ -168,45 +170,49 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     if a.grasps_per_object < 1 or a.nthread < 1:
         p.error("--grasps-per-object and --nthread must be >= 1")
-    res = run(a.grasps_per_object, a.seed, a.nthread)
-    names = res["class_names"]
-    print(
-        f"{res['grasps']} grasps on {', '.join(res['objects'])}; {res['valid_in_both']} valid under both protocols "
-        f"(invalid: fast {res['invalid_fast']}, full {res['invalid_full']})"
-    )
-    ok = res["eq1_class_agreement"] >= TARGET_AGREEMENT
-    print(
-        f"eq. 1 class kept: {100 * res['eq1_class_agreement']:.1f} % (target >= {100 * TARGET_AGREEMENT:.0f} %: "
-        f"{'met' if ok else 'NOT met'}); truth class kept: {100 * res['truth_class_agreement']:.1f} %"
-    )
-    print(
-        f"noise floor (full protocol against itself, grasps moved {FLOOR_SHIFT_PX:g} px): eq. 1 class kept "
-        f"{100 * res['floor_eq1_class_agreement']:.1f} %, truth class {100 * res['floor_truth_class_agreement']:.1f} %"
-    )
-    d = res["score_abs_diff"]
-    print(
-        f"|score fast - score full|: mean {d['mean']:.4f}, median {d['median']:.4f}, p95 {d['p95']:.4f}, "
-        f"max {d['max']:.4f}; over 0.05 for {100 * d['fraction_over_0.05']:.1f} %"
-    )
-    for kind in ("eq1", "truth"):
-        print(f"{kind} classes, rows fast, columns full ({' / '.join(names)}):")
-        for nm, row in zip(names, res[f"{kind}_confusion_rows_fast_cols_full"]):
-            print(f"  {nm:<9}" + "".join(f"{x:>6}" for x in row))
-    for o, r in res["per_object"].items():
+
+    def body() -> int:
+        out = check_dir(a.out)  # refused now, not after minutes of measuring
+        res = run(a.grasps_per_object, a.seed, a.nthread)
+        names = res["class_names"]
         print(
-            f"  {o:<18} {r['grasps']:>4} grasps: eq. 1 {100 * r['eq1_class_agreement']:5.1f} %, "
-            f"truth {100 * r['truth_class_agreement']:5.1f} %; floor eq. 1 {100 * r['floor_eq1_class_agreement']:5.1f} %"
+            f"{res['grasps']} grasps on {', '.join(res['objects'])}; {res['valid_in_both']} valid under both protocols "
+            f"(invalid: fast {res['invalid_fast']}, full {res['invalid_full']})"
         )
-    s, w = res["steps_per_trial"], res["wall_s_per_trial"]
-    print(
-        f"steps per trial: fast {s['fast']:.0f}, full {s['full']:.0f} (x{s['full'] / s['fast']:.2f}); "
-        f"wall per trial: fast {1e3 * w['fast']:.0f} ms, full {1e3 * w['full']:.0f} ms"
-    )
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "protocol_agreement.json").write_text(json.dumps({"args": vars(a), "results": res}, indent=2))
-    print(f"saved {out / 'protocol_agreement.json'}")
-    return 0
+        ok = res["eq1_class_agreement"] >= TARGET_AGREEMENT
+        print(
+            f"eq. 1 class kept: {100 * res['eq1_class_agreement']:.1f} % (target >= {100 * TARGET_AGREEMENT:.0f} %: "
+            f"{'met' if ok else 'NOT met'}); truth class kept: {100 * res['truth_class_agreement']:.1f} %"
+        )
+        print(
+            f"noise floor (full protocol against itself, grasps moved {FLOOR_SHIFT_PX:g} px): eq. 1 class kept "
+            f"{100 * res['floor_eq1_class_agreement']:.1f} %, truth class {100 * res['floor_truth_class_agreement']:.1f} %"
+        )
+        d = res["score_abs_diff"]
+        print(
+            f"|score fast - score full|: mean {d['mean']:.4f}, median {d['median']:.4f}, p95 {d['p95']:.4f}, "
+            f"max {d['max']:.4f}; over 0.05 for {100 * d['fraction_over_0.05']:.1f} %"
+        )
+        for kind in ("eq1", "truth"):
+            print(f"{kind} classes, rows fast, columns full ({' / '.join(names)}):")
+            for nm, row in zip(names, res[f"{kind}_confusion_rows_fast_cols_full"]):
+                print(f"  {nm:<9}" + "".join(f"{x:>6}" for x in row))
+        for o, r in res["per_object"].items():
+            print(
+                f"  {o:<18} {r['grasps']:>4} grasps: eq. 1 {100 * r['eq1_class_agreement']:5.1f} %, "
+                f"truth {100 * r['truth_class_agreement']:5.1f} %; floor eq. 1 {100 * r['floor_eq1_class_agreement']:5.1f} %"
+            )
+        s, w = res["steps_per_trial"], res["wall_s_per_trial"]
+        print(
+            f"steps per trial: fast {s['fast']:.0f}, full {s['full']:.0f} (x{s['full'] / s['fast']:.2f}); "
+            f"wall per trial: fast {1e3 * w['fast']:.0f} ms, full {1e3 * w['full']:.0f} ms"
+        )
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "protocol_agreement.json", json.dumps({"args": vars(a), "results": res}, indent=2))
+        print(f"saved {out / 'protocol_agreement.json'}")
+        return 0
+
+    return run_guarded("python -m bayesgrasp.benchmarks.protocol_agreement", body)
 
 
 if __name__ == "__main__":

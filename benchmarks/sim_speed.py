@@ -29,13 +29,16 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import platform
 import time
-from pathlib import Path
 
 import mujoco
 import mujoco.batch
 import numpy as np
+
+from bayesgrasp.core.options import Parser, run_guarded
+from bayesgrasp.core.outputs import atomic_write_text, check_dir
 
 OBJECTS = ("metal_bar", "yogurt")
 GRASPS_PER_SCENE = 10
@@ -80,36 +83,47 @@ def _workload(n_scenes: int, protocol):
     return out
 
 
-def labelled_cost(n_scenes: int, protocol) -> dict:
-    """Cost of labelled trials of ``protocol`` in bare-step and open-loop-rollout units."""
+def labelled_cost(n_scenes: int, protocol, repeats: int = 2) -> dict:
+    """Cost of labelled trials of ``protocol`` in bare-step and open-loop-rollout units.
+
+    Each scene's trials, its open-loop rollout and its bare steps are timed ``repeats`` times,
+    interleaved, and the fastest of each is kept: a shared or virtual machine's speed drifts by
+    tens of percent within a minute, and the minimum is the measurement least disturbed by it."""
     work = _workload(n_scenes, protocol)
     for cell, scene, grasps, seeds in work[: len(OBJECTS)]:  # warm-up: allocations, caches
         cell.run_trials([scene] * 2, grasps[:2], seeds[:2])
     t_trials, t_bare_equiv, t_roll, t_plan, steps, n, t_threads = 0.0, 0.0, 0.0, 0.0, 0, 0, 0.0
     for cell, scene, grasps, seeds in work:
         k = len(grasps)
-        t = time.perf_counter()
-        recs = cell.run_trials([scene] * k, grasps, seeds, nthread=1)
-        dt = time.perf_counter() - t
-        t = time.perf_counter()
-        cell.run_trials([scene] * k, grasps, seeds, nthread=2)
-        t_threads += time.perf_counter() - t
-        t = time.perf_counter()
         plans, _, _ = cell.plan_all([scene] * k, grasps)
-        t_plan += time.perf_counter() - t
         ok = [i for i, p in enumerate(plans) if p is not None]
         ctrl = cell.open_loop_controls([scene] * len(ok), [plans[i] for i in ok], [seeds[i] for i in ok])
         starts = [cell.start_state(scene, plans[i]) for i in ok]
-        b = mujoco.batch.Batch(cell.model, nsim=len(ok), nthread=1)
-        for j, st in enumerate(starts):
-            b.state[j] = st
-        t = time.perf_counter()
-        for j, c in enumerate(ctrl):  # each trial's own length: one call each, no padding
-            b.rollout(len(c), control=c[None], record=(), ids=[j])
-        t_roll += time.perf_counter() - t
-        n_steps = sum(r.n_steps for r in recs)
-        t_bare_equiv += k * _bare_step_s(cell, scene, max(2000, n_steps // k))
-        t_trials += dt
+        best = {"trial": math.inf, "threads": math.inf, "plan": math.inf, "roll": math.inf, "bare": math.inf}
+        for _ in range(repeats):
+            t = time.perf_counter()
+            recs = cell.run_trials([scene] * k, grasps, seeds, nthread=1)
+            best["trial"] = min(best["trial"], time.perf_counter() - t)
+            t = time.perf_counter()
+            cell.run_trials([scene] * k, grasps, seeds, nthread=2)
+            best["threads"] = min(best["threads"], time.perf_counter() - t)
+            t = time.perf_counter()
+            cell.plan_all([scene] * k, grasps)
+            best["plan"] = min(best["plan"], time.perf_counter() - t)
+            b = mujoco.batch.Batch(cell.model, nsim=len(ok), nthread=1)
+            for j, st in enumerate(starts):
+                b.state[j] = st
+            t = time.perf_counter()
+            for j, c in enumerate(ctrl):  # each trial's own length: one call each, no padding
+                b.rollout(len(c), control=c[None], record=(), ids=[j])
+            best["roll"] = min(best["roll"], time.perf_counter() - t)
+            n_steps = sum(r.n_steps for r in recs)
+            best["bare"] = min(best["bare"], _bare_step_s(cell, scene, max(2000, n_steps // k)))
+        t_trials += best["trial"]
+        t_threads += best["threads"]
+        t_plan += best["plan"]
+        t_roll += best["roll"]
+        t_bare_equiv += k * best["bare"]
         steps += n_steps
         n += k
     per_trial = t_trials / n
@@ -139,11 +153,13 @@ def default_scene(trials: int, frames: int) -> dict:
     scene = cell.new_scene(0, np.array([[0.5, 0.0, 0.0]]))
     grasp = Grasp(199.5, 149.5, 90.0)
     cell.run_trial(scene, grasp, seed=0)  # warm-up
-    t = time.perf_counter()
-    recs = [cell.run_trial(scene, grasp, seed=i) for i in range(trials)]
-    single_s = (time.perf_counter() - t) / trials
-    n_steps = recs[0].n_steps
-    bare = _bare_step_s(cell, scene, n_steps)
+    single_s, bare = math.inf, math.inf
+    for i in range(trials):  # the fastest of each, interleaved (see labelled_cost)
+        t = time.perf_counter()
+        rec = cell.run_trial(scene, grasp, seed=i)
+        single_s = min(single_s, time.perf_counter() - t)
+        bare = min(bare, _bare_step_s(cell, scene, rec.n_steps))
+    n_steps = rec.n_steps
     m = cell.model
     d = mujoco.MjData(m)
     mujoco.mj_setState(m, d, scene.state, STATE_SPEC)
@@ -163,7 +179,7 @@ def default_scene(trials: int, frames: int) -> dict:
     }
 
 
-def run(scenes: int = 6, trials: int = 4, frames: int = 20) -> dict:
+def run(scenes: int = 6, trials: int = 4, frames: int = 20, repeats: int = 2) -> dict:
     from bayesgrasp.sim.protocol import PROTOCOLS
 
     return {
@@ -171,50 +187,59 @@ def run(scenes: int = 6, trials: int = 4, frames: int = 20) -> dict:
         "mujoco": mujoco.__version__,
         "objects": list(OBJECTS),
         "grasps_per_scene": GRASPS_PER_SCENE,
-        "labelled": {name: labelled_cost(scenes, proto) for name, proto in PROTOCOLS.items()},
+        "labelled": {name: labelled_cost(scenes, proto, repeats) for name, proto in PROTOCOLS.items()},
         "default_scene": default_scene(trials, frames),
     }
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--scenes", type=int, default=6, help=f"scenes of {GRASPS_PER_SCENE} sampled grasps (default 6)")
     p.add_argument("--trials", type=int, default=4, help="single trials of the default scene timed (default 4)")
+    p.add_argument(
+        "--repeats", type=int, default=2, help="timings of each scene, interleaved; the fastest is kept (default 2)"
+    )
     p.add_argument("--out", default="results/benchmarks", help="folder for sim_speed.json")
     a = p.parse_args(argv)
-    res = run(a.scenes, a.trials)
-    print(
-        f"labelled trials: {a.scenes} scenes x {GRASPS_PER_SCENE} sampled grasps ({', '.join(OBJECTS)}), "
-        "batched, 1 thread; units of the same compiled models"
-    )
-    print(f"{'':<44}{'fast (default)':>16}{'full':>12}")
-    rows = [
-        ("physics steps per trial", "steps_per_trial", "{:,.0f}"),
-        ("simulated s per trial", "sim_time_per_trial_s", "{:.2f}"),
-        ("bare mj_step equivalents per trial", "bare_step_equivalents_per_trial", "{:,.0f}"),
-        ("trial / open-loop rollout (cost)", "trial_over_open_loop_rollout", "{:.2f}"),
-        ("open-loop rollout / trial (of the bound)", "open_loop_rollout_over_trial", "{:.2f}"),
-        ("ms per trial", "ms_per_trial", "{:.1f}"),
-        ("planning ms per trial", "planning_ms_per_trial", "{:.2f}"),
-        ("trials/s, 1 thread", "trials_per_s_1_thread", "{:.2f}"),
-        ("trials/s, 2 threads", "trials_per_s_2_threads", "{:.2f}"),
-    ]
-    lab = res["labelled"]
-    for label, key, fmt in rows:
-        print(f"{label:<44}{fmt.format(lab['fast'][key]):>16}{fmt.format(lab['full'][key]):>12}")
-    d = res["default_scene"]
-    print(
-        f"default scene (box, centred grasp): {d['steps_per_trial']} steps = {d['sim_time_per_trial_s']:.2f} s "
-        f"simulated, {d['trials_per_s_single']:.2f} trials/s alone ({d['bare_step_equivalents_single']:,.0f} "
-        f"bare-step equivalents), real-time x{d['realtime_factor']:.1f}"
-    )
-    print(f"{'ms per global image (RGB+depth+mask)':<44}{d['global_rgb_depth_mask_ms']:>16.1f}")
-    print(f"{'ms per side video frame (480x360)':<44}{d['side_video_frame_ms']:>16.1f}")
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "sim_speed.json").write_text(json.dumps({"args": vars(a), "results": res}, indent=2))
-    print(f"saved {out / 'sim_speed.json'}")
-    return 0
+    if a.scenes < 1 or a.trials < 1 or a.repeats < 1:
+        p.error(f"--scenes, --trials and --repeats must be >= 1, got {a.scenes}, {a.trials}, {a.repeats}")
+
+    def body() -> int:
+        out = check_dir(a.out)  # refused now, not after minutes of measuring
+        res = run(a.scenes, a.trials, repeats=a.repeats)
+        print(
+            f"labelled trials: {a.scenes} scenes x {GRASPS_PER_SCENE} sampled grasps ({', '.join(OBJECTS)}), "
+            "batched, 1 thread; units of the same compiled models"
+        )
+        print(f"{'':<44}{'fast (default)':>16}{'full':>12}")
+        rows = [
+            ("physics steps per trial", "steps_per_trial", "{:,.0f}"),
+            ("simulated s per trial", "sim_time_per_trial_s", "{:.2f}"),
+            ("bare mj_step equivalents per trial", "bare_step_equivalents_per_trial", "{:,.0f}"),
+            ("trial / open-loop rollout (cost)", "trial_over_open_loop_rollout", "{:.2f}"),
+            ("open-loop rollout / trial (of the bound)", "open_loop_rollout_over_trial", "{:.2f}"),
+            ("ms per trial", "ms_per_trial", "{:.1f}"),
+            ("planning ms per trial", "planning_ms_per_trial", "{:.2f}"),
+            ("trials/s, 1 thread", "trials_per_s_1_thread", "{:.2f}"),
+            ("trials/s, 2 threads", "trials_per_s_2_threads", "{:.2f}"),
+        ]
+        lab = res["labelled"]
+        for label, key, fmt in rows:
+            print(f"{label:<44}{fmt.format(lab['fast'][key]):>16}{fmt.format(lab['full'][key]):>12}")
+        d = res["default_scene"]
+        print(
+            f"default scene (box, centred grasp): {d['steps_per_trial']} steps = {d['sim_time_per_trial_s']:.2f} s "
+            f"simulated, {d['trials_per_s_single']:.2f} trials/s alone ({d['bare_step_equivalents_single']:,.0f} "
+            f"bare-step equivalents), real-time x{d['realtime_factor']:.1f}"
+        )
+        print(f"{'ms per global image (RGB+depth+mask)':<44}{d['global_rgb_depth_mask_ms']:>16.1f}")
+        print(f"{'ms per side video frame (480x360)':<44}{d['side_video_frame_ms']:>16.1f}")
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "sim_speed.json", json.dumps({"args": vars(a), "results": res}, indent=2))
+        print(f"saved {out / 'sim_speed.json'}")
+        return 0
+
+    return run_guarded("python -m bayesgrasp.benchmarks.sim_speed", body)
 
 
 if __name__ == "__main__":

@@ -436,9 +436,12 @@ class Cell:
         ``nthread`` threads (0: this machine's CPUs, at most one per trial)."""
         n = len(plans)
         threads = nthread if nthread > 0 else max(1, min(n, os.cpu_count() or 1))
-        # sleeping bodies keep bookkeeping outside the state: such a batch must persist
-        sleep = bool(self.model.opt.enableflags & int(mujoco.mjtEnableBit.mjENBL_SLEEP))
-        batch = mujoco.batch.Batch(self.model, nsim=n, nthread=threads, persistent=sleep)
+        # Persistent: one MjData per trial, which each rollout call continues, instead of one per
+        # thread that every call loads the state rows into and out of. The bits are the same (the
+        # state rows hold the warm start: tests/test_cell.py), the trials 5-20 % faster
+        # (benchmarks/sim_speed.py); and sleeping bodies keep bookkeeping outside the state, which
+        # MuJoCo only allows in a persistent batch.
+        batch = mujoco.batch.Batch(self.model, nsim=n, nthread=threads, persistent=True)
         for i, (sc, p) in enumerate(zip(scenes, plans)):
             batch.state[i] = self.start_state(sc, p)
         return batch

@@ -403,8 +403,10 @@ def _simulate(cell: Cell, scenes, plans, seeds, config: HoganConfig, nthread: in
 
     def tick(t: int, n_active: int) -> None:
         if bar is not None:
+            # refresh=False: tqdm redraws at most every mininterval (0.1 s); a refreshing postfix
+            # redrew at every 20 ms check and wrote 1 MB of bars into a minute's log file
+            bar.set_postfix(active=n_active, refresh=False)
             bar.update(round((t - last[0]) * run.dt, 2))
-            bar.set_postfix(active=n_active)
             last[0] = t
 
     cell.drive(batch, tls, tick if bar is not None else None)

@@ -443,6 +443,15 @@ BENCHMARK_CASES = [
     ("tc-preset", "tactile_calibration", ["--preset", "huge"], 2, "'huge'"),
     ("tc-nthread-negative", "tactile_calibration", ["--nthread", "-1"], 2, "--nthread"),
     ("tc-out-unwritable", "tactile_calibration", ["--out", UNWRITABLE], 2, UNWRITABLE),
+    ("ss-out-unwritable", "sim_speed", ["--out", UNWRITABLE], 2, UNWRITABLE),
+    ("ss-out-under-file", "sim_speed", ["--out", "{in}/a_file/bench"], 2, "a_file"),
+    ("ss-repeats-zero", "sim_speed", ["--repeats", "0"], 2, "--repeats"),
+    ("ds-out-unwritable", "datagen_speed", ["--quick", "--out", UNWRITABLE], 2, UNWRITABLE),
+    ("mi-out-unwritable", "mesh_import", ["--out", UNWRITABLE], 2, UNWRITABLE),
+    ("pa-out-unwritable", "protocol_agreement", ["--out", UNWRITABLE], 2, UNWRITABLE),
+    ("pa-nthread-zero", "protocol_agreement", ["--nthread", "0"], 2, "--nthread"),
+    ("pf-out-unwritable", "physics_fidelity", ["--out", UNWRITABLE], 2, UNWRITABLE),
+    ("pf-dataset-garbage", "physics_fidelity", ["--dataset", "{in}/garbage.h5", "--out", "pf"], 2, "garbage.h5"),
     ("pl-arch", "policy_latency", ["--archs", "huge"], 2, "unknown arch 'huge'"),
     ("pl-decisions-zero", "policy_latency", ["--decisions", "0"], 2, "--decisions"),
     ("pl-warmup-negative", "policy_latency", ["--warmup", "-1"], 2, "--warmup"),
@@ -497,11 +506,12 @@ def test_benchmark_scripts_refuse(case_id, module, argv, expected_rc, piece, inp
     monkeypatch.chdir(cwd)
     before = _snapshot(inputs)
     mod = importlib.import_module(f"bayesgrasp.benchmarks.{module}")
+    args = [a.replace("{in}", str(inputs)) for a in argv]
     try:
-        rc = mod.main(argv)
+        rc = mod.main(args)
     except SystemExit as exc:
         rc = exc.code
-    _check(rc, capsys.readouterr().err, expected_rc, piece, cwd, inputs, before)
+    _check(rc, capsys.readouterr().err, expected_rc, piece.replace("{in}", str(inputs)), cwd, inputs, before)
 
 
 def test_the_table_covers_every_command():

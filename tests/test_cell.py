@@ -166,6 +166,32 @@ def test_batched_trials_equal_single_trials(box_cell):
             assert other.n_steps == rec.n_steps
 
 
+def test_persistent_batch_gives_the_bits_of_a_batch_that_reloads_the_state_rows(box_cell, monkeypatch):
+    """Cell.start_batch keeps one MjData per trial (persistent, faster); a batch that loads each
+    trial's state row into a per-thread MjData at every call must give the same bits: the rows
+    hold everything the next step depends on (warm start included)."""
+    import mujoco.batch
+
+    cell, scene = box_cell
+    grasps = [Grasp(*_pixel(cell, 0.5, 0.0), 90.0), Grasp(*_pixel(cell, 0.52, 0.03), 70.0)]
+    persistent = cell.run_trials([scene] * 2, grasps, [7, 8], nthread=1)
+    real = mujoco.batch.Batch
+    made = []
+
+    def reloading(model, nsim, nthread=0, persistent=False):
+        made.append(persistent)
+        return real(model, nsim, nthread, False)
+
+    monkeypatch.setattr(mujoco.batch, "Batch", reloading)
+    reloaded = cell.run_trials([scene] * 2, grasps, [7, 8], nthread=1)
+    assert made == [True]
+    for a, b in zip(persistent, reloaded):
+        assert np.array_equal(a.tactile_counts, b.tactile_counts)
+        np.testing.assert_array_equal(a.pad_channels, b.pad_channels)
+        assert a.truth.to_dict() == b.truth.to_dict()
+        assert a.n_steps == b.n_steps
+
+
 def test_tactile_noise_is_seeded():
     cfg = dataclasses.replace(CellConfig(), tactile=TactileConfig(noise_n=0.05))
     cell = Cell([get_object("box")], cfg)

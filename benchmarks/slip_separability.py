@@ -1,0 +1,234 @@
+"""How far can any rule on the strip's five reads separate slippery from stable grasps? (issue 13)
+
+    python -m bayesgrasp.benchmarks.slip_separability --fit CAL/trials.npz --test A/trials.npz [B/trials.npz ...]
+        [--out results/slip_separability] [--recall 0.8]
+
+Eq. 1 and its twist variant (``bayesgrasp/core/metric.py``) read five snapshots: the strip after
+the lift and after each of the four actions. This benchmark asks what those snapshots carry at
+all, whatever the rule. It takes the trials a benchmark saved (``trials.npz`` of
+``tactile_calibration``, ``metric_consistency`` or ``physics_fidelity``: tactile counts, the
+pad channels and the truth) and, over the grasps that eq. 1 reads as held (neither failure nor
+fall) and whose truth is slippery or stable:
+
+  * the ROC AUC of each single feature of the reads (``FEATURES``: eq. 1's slip magnitude, the
+    twist variant's, and changes of twist, shear, centre of pressure and strip total between
+    reads) for "slippery";
+  * a combination of all of them: a logistic regression on log(1 + |feature|), standardised,
+    fitted on the ``--fit`` file only (use the calibration's trials, seed 1) and scored on each
+    ``--test`` file (AUC);
+  * its *oracle frontier* on each test file: the highest class accuracy over all grasps
+    (failure and falling as eq. 1 says, slippery/stable by the combined score) among the
+    thresholds that give slippery recall >= ``--recall``, with the threshold chosen on that
+    test file itself. That is optimistic by construction, so when even it stays under a target
+    (issue 13: accuracy 0.90 with slippery recall 0.8), no threshold of this family can reach it.
+
+Written to OUT/slip_separability.json (the arguments, per-file figures). Pure NumPy/SciPy on
+saved trials: seconds.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from bayesgrasp.core.errors import InputError
+from bayesgrasp.core.metric import GraspClass, score_tactile, score_tactile_twist
+from bayesgrasp.core.options import Parser, run_guarded
+from bayesgrasp.core.outputs import atomic_write_text, check_dir
+from bayesgrasp.core.truth_class import truth_class
+
+PROG = "python -m bayesgrasp.benchmarks.slip_separability"
+# columns of the pad channels (bayesgrasp.sim.record.PAD_CHANNELS)
+SHEAR_ALONG, SHEAR_ACROSS, TWIST, COP_ACROSS = 0, 1, 2, 3
+FEATURES = (
+    "eq1_slip_x",
+    "twist_variant_slip_x",
+    "twist_total_change",
+    "twist_max_change",
+    "cop_total_change",
+    "cop_max_change",
+    "shear_along_total_change",
+    "shear_across_total_change",
+    "shear_max_change",
+    "twist_after_lift",
+    "twist_max",
+    "strip_total_change",
+)
+
+
+def features(counts: np.ndarray, pads: np.ndarray) -> dict[str, np.ndarray]:
+    """Each of ``FEATURES`` for n grasps. counts: (n, 5, 5) tactile images; pads: (n, 5, 4) pad
+    channels (NaN read as 0). Returns name -> (n,) float64."""
+    pads = np.nan_to_num(np.asarray(pads, dtype=np.float64))
+
+    def total_change(x: np.ndarray) -> np.ndarray:
+        return np.abs(np.diff(x, axis=-1)).sum(axis=-1)
+
+    def max_change(x: np.ndarray) -> np.ndarray:
+        return np.abs(x - x[..., :1]).max(axis=-1)
+
+    tw, cop = pads[..., TWIST], pads[..., COP_ACROSS]
+    sa, sc = pads[..., SHEAR_ALONG], pads[..., SHEAR_ACROSS]
+    return {
+        "eq1_slip_x": score_tactile(counts).slip_x,
+        "twist_variant_slip_x": score_tactile_twist(counts, pads).slip_x,
+        "twist_total_change": total_change(tw),
+        "twist_max_change": max_change(tw),
+        "cop_total_change": total_change(cop),
+        "cop_max_change": max_change(cop),
+        "shear_along_total_change": total_change(sa),
+        "shear_across_total_change": total_change(sc),
+        "shear_max_change": np.hypot(sa - sa[..., :1], sc - sc[..., :1]).max(axis=-1),
+        "twist_after_lift": np.abs(tw[..., 0]),
+        "twist_max": np.abs(tw).max(axis=-1),
+        "strip_total_change": total_change(np.asarray(counts, dtype=np.float64).sum(axis=-1)),
+    }
+
+
+def roc_auc(positive: np.ndarray, score: np.ndarray) -> float:
+    """Area under the ROC curve of ``score`` for boolean ``positive`` (ties count half); NaN
+    when either class is empty."""
+    from scipy.stats import rankdata
+
+    positive = np.asarray(positive, dtype=bool)
+    n1, n0 = int(positive.sum()), int((~positive).sum())
+    if n1 == 0 or n0 == 0:
+        return float("nan")
+    ranks = rankdata(score)
+    return float((ranks[positive].sum() - n1 * (n1 + 1) / 2) / (n1 * n0))
+
+
+def load_trials(path: str | Path) -> dict[str, np.ndarray]:
+    """The valid trials of a benchmark's trials.npz: counts (n, 5, 5), pads (n, 5, 4), truth (n,)
+    class ids. InputError for a file that is not such a file."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"trials file not found: {str(path)!r}")
+    try:
+        a = np.load(path)
+        keys = set(a.files)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot read {path} as a .npz file: {exc}") from None
+    need = {"tactile_counts", "pad_channels", "valid"}
+    if not need <= keys or not ({"truth_class"} <= keys or {"lifted", "drop_phase", "rotation_deg"} <= keys):
+        raise InputError(
+            f"{path} lacks the trials of a benchmark (tactile_counts, pad_channels, valid and the truth); "
+            "give the trials.npz of tactile_calibration, metric_consistency or physics_fidelity"
+        )
+    valid = a["valid"].astype(bool)
+    if "truth_class" in keys:
+        truth = a["truth_class"][valid].astype(np.int64)
+    else:
+        truth = truth_class(a["lifted"][valid], a["drop_phase"][valid], a["rotation_deg"][valid], a["slide_mm"][valid])
+    return {"counts": a["tactile_counts"][valid], "pads": a["pad_channels"][valid], "truth": truth}
+
+
+def _held_pairs(t: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """(mask over the grasps eq. 1 reads as held, eq. 1's classes)."""
+    res = score_tactile(t["counts"])
+    return ~res.failed & ~res.fell, res.cls
+
+
+def _design(feats: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
+    return np.column_stack([np.log1p(np.abs(feats[k][rows])) for k in FEATURES])
+
+
+def fit_combination(t: dict[str, np.ndarray], l2: float = 0.01) -> dict:
+    """Logistic regression for slippery among eq. 1-held grasps with a slippery or stable truth."""
+    from scipy.optimize import minimize
+
+    held, _ = _held_pairs(t)
+    rows = held & (t["truth"] >= GraspClass.SLIPPERY)
+    x = _design(features(t["counts"], t["pads"]), rows)
+    y = (t["truth"][rows] == GraspClass.SLIPPERY).astype(np.float64)
+    if y.sum() == 0 or y.sum() == len(y):
+        raise InputError("the --fit trials need held grasps of both truth classes, slippery and stable")
+    mu, sd = x.mean(axis=0), x.std(axis=0) + 1e-9
+    xn = (x - mu) / sd
+
+    def loss(w: np.ndarray) -> float:
+        z = xn @ w[1:] + w[0]
+        return float(np.sum(np.logaddexp(0.0, z) - y * z) + l2 * np.sum(w[1:] ** 2))
+
+    w = minimize(loss, np.zeros(x.shape[1] + 1), method="L-BFGS-B").x
+    return {"mean": mu, "std": sd, "bias": float(w[0]), "weights": w[1:]}
+
+
+def combined_score(model: dict, feats: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
+    return (_design(feats, rows) - model["mean"]) / model["std"] @ model["weights"] + model["bias"]
+
+
+def evaluate(t: dict[str, np.ndarray], model: dict, recall: float) -> dict:
+    """Per-feature AUCs, the combination's AUC and its oracle frontier on trials ``t``."""
+    held, eq1_cls = _held_pairs(t)
+    feats = features(t["counts"], t["pads"])
+    rows = held & (t["truth"] >= GraspClass.SLIPPERY)
+    slip = t["truth"][rows] == GraspClass.SLIPPERY
+    out = {
+        "grasps": int(len(t["truth"])),
+        "held_slippery_or_stable": int(rows.sum()),
+        "held_slippery": int(slip.sum()),
+        "truth_slippery": int((t["truth"] == GraspClass.SLIPPERY).sum()),
+        "feature_auc": {k: roc_auc(slip, feats[k][rows]) for k in FEATURES},
+    }
+    score_held = combined_score(model, feats, held)
+    out["combined_auc"] = roc_auc(slip, combined_score(model, feats, rows))
+    best = None
+    for th in np.unique(score_held):
+        cls = eq1_cls.copy()
+        cls[held] = np.where(score_held >= th, GraspClass.SLIPPERY, GraspClass.STABLE)
+        is_slip = t["truth"] == GraspClass.SLIPPERY
+        rec = float((cls[is_slip] == GraspClass.SLIPPERY).mean()) if is_slip.any() else float("nan")
+        acc = float((cls == t["truth"]).mean())
+        if rec >= recall and (best is None or acc > best["accuracy"]):
+            best = {"accuracy": acc, "slippery_recall": rec, "threshold": float(th)}
+    out["oracle_frontier"] = best
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = Parser(prog=PROG, description=__doc__.split("\n\n")[0])
+    p.add_argument("--fit", required=True, metavar="NPZ", help="trials.npz the combination is fitted on")
+    p.add_argument("--test", nargs="+", required=True, metavar="NPZ", help="trials.npz files it is scored on")
+    p.add_argument("--recall", type=float, default=0.8, help="slippery recall the frontier must keep (default 0.8)")
+    p.add_argument("--out", default="results/slip_separability", help="output folder")
+    a = p.parse_args(argv)
+    if not 0.0 < a.recall <= 1.0:
+        p.error(f"--recall must be in (0, 1], got {a.recall}")
+
+    def body() -> int:
+        out = check_dir(a.out)
+        fit = load_trials(a.fit)
+        tests = {str(t): load_trials(t) for t in a.test}
+        model = fit_combination(fit)
+        res = {"fit": str(a.fit), "recall": a.recall, "files": {}}
+        for name, t in {str(a.fit): fit, **tests}.items():
+            r = evaluate(t, model, a.recall)
+            res["files"][name] = r
+            fr = r["oracle_frontier"]
+            best_single = max(r["feature_auc"].items(), key=lambda kv: -1 if np.isnan(kv[1]) else kv[1])
+            print(
+                f"{name}: {r['grasps']} grasps, {r['held_slippery']} of {r['held_slippery_or_stable']} held ones "
+                f"slippery; best single feature {best_single[0]} AUC {best_single[1]:.3f}; combined AUC "
+                f"{r['combined_auc']:.3f}; oracle frontier at slippery recall >= {a.recall:g}: "
+                + (f"accuracy {fr['accuracy']:.3f} (recall {fr['slippery_recall']:.2f})" if fr else "none reaches it")
+            )
+        res["model"] = {
+            "features": list(FEATURES),
+            "mean": model["mean"].tolist(),
+            "std": model["std"].tolist(),
+            "bias": model["bias"],
+            "weights": model["weights"].tolist(),
+        }
+        out.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(out / "slip_separability.json", json.dumps(res, indent=2) + "\n")
+        print(f"wrote {out / 'slip_separability.json'}")
+        return 0
+
+    return run_guarded(PROG, body)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
