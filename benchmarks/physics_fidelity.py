@@ -447,16 +447,17 @@ def write_outputs(out: Path, rows: list[dict], summary: dict, title: str) -> Non
         w = csv.DictWriter(f, fieldnames=list(plain[0]) if plain else ["object"])
         w.writeheader()
         w.writerows(plain)
-    if rows:
-        np.savez_compressed(
-            out / "trials.npz",
-            tactile_counts=np.stack([r["_tactile"] for r in rows]),
-            pad_channels=np.stack([r["_pad"] for r in rows]),
-            valid=np.array([r["valid"] for r in rows]),
-            truth_class=np.array([CLASS_NAMES.index(r["truth_class"]) if r["valid"] else -1 for r in rows]),
-            object_name=np.array([r["object"] for r in rows]),
-            kind=np.array([r["kind"] for r in rows]),
-        )
+    # always written (empty when no grasp was analysed), so that no older trials.npz stays beside
+    # this run's summary
+    np.savez_compressed(
+        out / "trials.npz",
+        tactile_counts=np.stack([r["_tactile"] for r in rows]) if rows else np.zeros((0, 5, 5), np.int32),
+        pad_channels=np.stack([r["_pad"] for r in rows]) if rows else np.zeros((0, 5, 4), np.float32),
+        valid=np.array([r["valid"] for r in rows], dtype=bool),
+        truth_class=np.array([CLASS_NAMES.index(r["truth_class"]) if r["valid"] else -1 for r in rows], dtype=np.int64),
+        object_name=np.array([r["object"] for r in rows], dtype=str),
+        kind=np.array([r["kind"] for r in rows], dtype=str),
+    )
     plot_pivot(out / "pivot.png", rows, title)
 
 

@@ -1,11 +1,11 @@
-"""How far can any rule on the strip's five reads separate slippery from stable grasps? (issue 13)
+"""How far do the strip's five reads separate slippery from stable grasps? (issue 13)
 
     python -m bayesgrasp.benchmarks.slip_separability --fit CAL/trials.npz --test A/trials.npz [B/trials.npz ...]
         [--out results/slip_separability] [--recall 0.8]
 
 Eq. 1 and its twist variant (``bayesgrasp/core/metric.py``) read five snapshots: the strip after
 the lift and after each of the four actions. This benchmark asks what those snapshots carry at
-all, whatever the rule. It takes the trials a benchmark saved (``trials.npz`` of
+all: not only eq. 1's rule. It takes the trials a benchmark saved (``trials.npz`` of
 ``tactile_calibration``, ``metric_consistency`` or ``physics_fidelity``: tactile counts, the
 pad channels and the truth) and, over the grasps that eq. 1 reads as held (neither failure nor
 fall) and whose truth is slippery or stable:
@@ -20,10 +20,13 @@ fall) and whose truth is slippery or stable:
     (failure and falling as eq. 1 says, slippery/stable by the combined score) among the
     thresholds that give slippery recall >= ``--recall``, with the threshold chosen on that
     test file itself. That is optimistic by construction, so when even it stays under a target
-    (issue 13: accuracy 0.90 with slippery recall 0.8), no threshold of this family can reach it.
+    (issue 13: accuracy 0.90 with slippery recall 0.8), no threshold on this combination
+    reaches it (a nonlinear rule or another fit might do better; this bounds one family);
+  * the ceilings eq. 1's failure and fall calls leave: the slippery recall if every held slip
+    were found, and the accuracy if every held grasp were classed right.
 
-Written to OUT/slip_separability.json (the arguments, per-file figures). Pure NumPy/SciPy on
-saved trials: seconds.
+The --fit file is scored too and marked in-sample. Written to OUT/slip_separability.json (the
+arguments, the fitted combination, per-file figures). Pure NumPy/SciPy on saved trials: seconds.
 """
 
 from __future__ import annotations
@@ -102,27 +105,49 @@ def roc_auc(positive: np.ndarray, score: np.ndarray) -> float:
 
 def load_trials(path: str | Path) -> dict[str, np.ndarray]:
     """The valid trials of a benchmark's trials.npz: counts (n, 5, 5), pads (n, 5, 4), truth (n,)
-    class ids. InputError for a file that is not such a file."""
+    class ids. InputError for a file that is not such a file, or whose pad channels are all
+    missing (a dataset of schema version 1: every twist, shear and centre-of-pressure feature
+    would read 0)."""
     path = Path(path)
     if not path.is_file():
         raise InputError(f"trials file not found: {str(path)!r}")
+    truth_keys = {"lifted", "drop_phase", "rotation_deg", "slide_mm"}
     try:
-        a = np.load(path)
-        keys = set(a.files)
-    except (OSError, ValueError) as exc:
-        raise InputError(f"cannot read {path} as a .npz file: {exc}") from None
-    need = {"tactile_counts", "pad_channels", "valid"}
-    if not need <= keys or not ({"truth_class"} <= keys or {"lifted", "drop_phase", "rotation_deg"} <= keys):
-        raise InputError(
-            f"{path} lacks the trials of a benchmark (tactile_counts, pad_channels, valid and the truth); "
-            "give the trials.npz of tactile_calibration, metric_consistency or physics_fidelity"
-        )
-    valid = a["valid"].astype(bool)
-    if "truth_class" in keys:
-        truth = a["truth_class"][valid].astype(np.int64)
+        a = np.load(path, allow_pickle=False)
+        if not isinstance(a, np.lib.npyio.NpzFile):
+            raise InputError(f"{path} is a .npy array, not the trials.npz of a benchmark")
+        with a:
+            keys = set(a.files)
+            if not {"tactile_counts", "pad_channels", "valid"} <= keys or not (
+                "truth_class" in keys or truth_keys <= keys
+            ):
+                raise InputError(
+                    f"{path} lacks the trials of a benchmark (tactile_counts, pad_channels, valid and the "
+                    "truth); give the trials.npz of tactile_calibration, metric_consistency or physics_fidelity"
+                )
+            arr = {k: a[k] for k in keys & ({"tactile_counts", "pad_channels", "valid", "truth_class"} | truth_keys)}
+    except InputError:
+        raise
+    except (OSError, ValueError, EOFError) as exc:
+        raise InputError(f"cannot read {path} as a .npz file: {str(exc).splitlines()[0]}") from None
+    n = len(arr["valid"])
+    for key, shape in (("tactile_counts", (n, 5, 5)), ("pad_channels", (n, 5, 4)), ("valid", (n,))):
+        if arr[key].shape != shape:
+            raise InputError(f"{path}: {key} has shape {arr[key].shape}, expected {shape}")
+    valid = arr["valid"].astype(bool)
+    if "truth_class" in arr:
+        truth = arr["truth_class"][valid].astype(np.int64)
     else:
-        truth = truth_class(a["lifted"][valid], a["drop_phase"][valid], a["rotation_deg"][valid], a["slide_mm"][valid])
-    return {"counts": a["tactile_counts"][valid], "pads": a["pad_channels"][valid], "truth": truth}
+        truth = truth_class(
+            arr["lifted"][valid], arr["drop_phase"][valid], arr["rotation_deg"][valid], arr["slide_mm"][valid]
+        )
+    pads = arr["pad_channels"][valid]
+    if valid.any() and np.isnan(pads).all():
+        raise InputError(
+            f"{path} has no pad channels (all NaN: made from a schema version 1 dataset?); the twist, shear "
+            "and centre-of-pressure features need them"
+        )
+    return {"counts": arr["tactile_counts"][valid], "pads": pads, "truth": truth}
 
 
 def _held_pairs(t: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
@@ -173,6 +198,13 @@ def evaluate(t: dict[str, np.ndarray], model: dict, recall: float) -> dict:
         "truth_slippery": int((t["truth"] == GraspClass.SLIPPERY).sum()),
         "feature_auc": {k: roc_auc(slip, feats[k][rows]) for k in FEATURES},
     }
+    # what a perfect slippery/stable rule on the held grasps would reach, eq. 1's failure and fall
+    # calls kept: the slips eq. 1 calls falls cap the recall, its failure/fall errors the accuracy
+    perfect = eq1_cls.copy()
+    perfect[rows] = t["truth"][rows]
+    n_slip = out["truth_slippery"]
+    out["recall_ceiling"] = out["held_slippery"] / n_slip if n_slip else float("nan")
+    out["accuracy_ceiling"] = float((perfect == t["truth"]).mean())
     score_held = combined_score(model, feats, held)
     out["combined_auc"] = roc_auc(slip, combined_score(model, feats, rows))
     best = None
@@ -200,17 +232,21 @@ def main(argv: list[str] | None = None) -> int:
 
     def body() -> int:
         out = check_dir(a.out)
+        same = [t for t in a.test if Path(t).resolve() == Path(a.fit).resolve()]
+        if same:
+            raise InputError(f"--test {same[0]} is the --fit file: its figures are in-sample and are reported anyway")
         fit = load_trials(a.fit)
         tests = {str(t): load_trials(t) for t in a.test}
         model = fit_combination(fit)
         res = {"fit": str(a.fit), "recall": a.recall, "files": {}}
         for name, t in {str(a.fit): fit, **tests}.items():
             r = evaluate(t, model, a.recall)
+            r["in_sample"] = name == str(a.fit)
             res["files"][name] = r
             fr = r["oracle_frontier"]
             best_single = max(r["feature_auc"].items(), key=lambda kv: -1 if np.isnan(kv[1]) else kv[1])
             print(
-                f"{name}: {r['grasps']} grasps, {r['held_slippery']} of {r['held_slippery_or_stable']} held ones "
+                f"{name}{' (the fit set: in-sample)' if r['in_sample'] else ''}: {r['grasps']} grasps, {r['held_slippery']} of {r['held_slippery_or_stable']} held ones "
                 f"slippery; best single feature {best_single[0]} AUC {best_single[1]:.3f}; combined AUC "
                 f"{r['combined_auc']:.3f}; oracle frontier at slippery recall >= {a.recall:g}: "
                 + (f"accuracy {fr['accuracy']:.3f} (recall {fr['slippery_recall']:.2f})" if fr else "none reaches it")

@@ -107,6 +107,11 @@ def _warning(batch: mujoco.batch.Batch, i: int, when: str) -> str:
     return ""
 
 
+MAX_BATCH_TRIALS = 64
+"""Most trials ``Cell.run_trials`` steps in one persistent batch: each keeps its own MjData (about
+1 MiB resident, 15 MB reserved), so a scene of 1000 grasps runs as 16 batches, not one of 1 GB."""
+
+
 @dataclass
 class _Read:
     """What one read of one simulation gives (internal)."""
@@ -406,9 +411,16 @@ class Cell:
             if plans[i] is None:
                 records[i] = self._invalid_record(grasps[i], poses[i], seeds[i], scenes[i], reasons[i])
         if ok:
-            results = self._simulate(
-                [scenes[i] for i in ok], [plans[i] for i in ok], [seeds[i] for i in ok], nthread, video
-            )
+            results = []
+            for c in range(0, len(ok), MAX_BATCH_TRIALS):  # results do not depend on the grouping
+                part = ok[c : c + MAX_BATCH_TRIALS]
+                results += self._simulate(
+                    [scenes[i] for i in part],
+                    [plans[i] for i in part],
+                    [seeds[i] for i in part],
+                    nthread,
+                    video if c == 0 else None,
+                )
             wall = (time.perf_counter() - t_wall) / max(1, len(ok))
             for j, i in enumerate(ok):
                 records[i] = self._record(grasps[i], poses[i], seeds[i], scenes[i], results[j], wall)
@@ -438,9 +450,9 @@ class Cell:
         threads = nthread if nthread > 0 else max(1, min(n, os.cpu_count() or 1))
         # Persistent: one MjData per trial, which each rollout call continues, instead of one per
         # thread that every call loads the state rows into and out of. The bits are the same (the
-        # state rows hold the warm start: tests/test_cell.py), the trials 5-20 % faster
-        # (benchmarks/sim_speed.py); and sleeping bodies keep bookkeeping outside the state, which
-        # MuJoCo only allows in a persistent batch.
+        # state rows hold the warm start: tests/test_cell.py) and the trials a little faster (1-6 %
+        # in four interleaved runs of 40 trials, docs/design-notes/speed.md); and sleeping bodies
+        # keep bookkeeping outside the state, which MuJoCo only allows in a persistent batch.
         batch = mujoco.batch.Batch(self.model, nsim=n, nthread=threads, persistent=True)
         for i, (sc, p) in enumerate(zip(scenes, plans)):
             batch.state[i] = self.start_state(sc, p)

@@ -192,6 +192,27 @@ def test_persistent_batch_gives_the_bits_of_a_batch_that_reloads_the_state_rows(
         assert a.n_steps == b.n_steps
 
 
+def test_trials_beyond_one_batch_run_in_several_with_the_same_bits(box_cell, monkeypatch):
+    import bayesgrasp.sim.cell as cell_module
+
+    cell, scene = box_cell
+    grasps = [
+        Grasp(*_pixel(cell, 0.5, 0.0), 90.0),
+        Grasp(*_pixel(cell, 0.5, 0.09), 90.0),
+        Grasp(*_pixel(cell, 0.51, 0.0), 80.0),
+    ]
+    one = cell.run_trials([scene] * 3, grasps, [1, 2, 3], nthread=1)
+    made = []
+    real = cell._simulate
+    monkeypatch.setattr(cell_module, "MAX_BATCH_TRIALS", 2)
+    monkeypatch.setattr(cell, "_simulate", lambda sc, *a: made.append(len(sc)) or real(sc, *a))
+    split = cell.run_trials([scene] * 3, grasps, [1, 2, 3], nthread=1)
+    assert made == [2, 1]
+    for a, b in zip(one, split):
+        assert np.array_equal(a.tactile_counts, b.tactile_counts)
+        assert a.truth.to_dict() == b.truth.to_dict()
+
+
 def test_tactile_noise_is_seeded():
     cfg = dataclasses.replace(CellConfig(), tactile=TactileConfig(noise_n=0.05))
     cell = Cell([get_object("box")], cfg)

@@ -56,6 +56,23 @@ def test_a_channel_that_tells_slips_gives_auc_1_and_a_perfect_frontier(tmp_path)
     assert r["held_slippery"] == 15 and r["held_slippery_or_stable"] == 60
 
 
+def test_recall_counts_the_slips_eq1_reads_as_falls(tmp_path):
+    """A slip whose strip total drops below 30 % is a fall for eq. 1: no slippery/stable rule
+    can recall it, so it caps the recall and is left out of the held grasps."""
+    _trials(tmp_path / "fit.npz", 80, True, 0)
+    _trials(tmp_path / "test.npz", 40, True, 1)
+    a = dict(np.load(tmp_path / "test.npz"))
+    a["tactile_counts"][0, 2:] = 10  # grasp 0 (slippery): 300 counts after the lift, 30 after action 2
+    np.savez(tmp_path / "test.npz", **a)
+    model = fit_combination(load_trials(tmp_path / "fit.npz"))
+    r = evaluate(load_trials(tmp_path / "test.npz"), model, recall=0.9)
+    assert r["truth_slippery"] == 10 and r["held_slippery"] == 9
+    assert r["recall_ceiling"] == 0.9
+    assert r["oracle_frontier"]["slippery_recall"] == 0.9  # 9 of 10, the fall counted as missed
+    assert r["oracle_frontier"]["accuracy"] == 39 / 40
+    assert evaluate(load_trials(tmp_path / "test.npz"), model, recall=0.95)["oracle_frontier"] is None
+
+
 def test_a_channel_independent_of_the_truth_stays_near_chance(tmp_path):
     _trials(tmp_path / "fit.npz", 400, False, 2)
     _trials(tmp_path / "test.npz", 400, False, 3)
@@ -78,12 +95,23 @@ def test_command_writes_its_figures(tmp_path, capsys):
     assert "oracle frontier" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("bad", ["missing.npz", "notnpz.npz", "nokeys.npz"])
+@pytest.mark.parametrize("bad", ["missing.npz", "notnpz.npz", "nokeys.npz", "array.npy", "nopads.npz", "shape.npz"])
 def test_files_that_are_not_trials_are_refused_in_one_line(tmp_path, capsys, bad):
     (tmp_path / "notnpz.npz").write_bytes(b"\x00 not a zip")
     np.savez(tmp_path / "nokeys.npz", a=np.zeros(3))
+    np.save(tmp_path / "array.npy", np.zeros((5, 5)))
     _trials(tmp_path / "ok.npz", 40, True, 0)
+    a = dict(np.load(tmp_path / "ok.npz"))
+    np.savez(tmp_path / "nopads.npz", **{**a, "pad_channels": np.full_like(a["pad_channels"], np.nan)})
+    np.savez(tmp_path / "shape.npz", **{**a, "tactile_counts": a["tactile_counts"][:, :4]})
     rc = main(["--fit", str(tmp_path / bad), "--test", str(tmp_path / "ok.npz"), "--out", str(tmp_path / "out")])
     err = capsys.readouterr().err
     assert rc == 2 and err.count("\n") == 1 and bad in err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_test_file_that_is_the_fit_file_is_refused(tmp_path, capsys):
+    _trials(tmp_path / "fit.npz", 40, True, 0)
+    rc = main(["--fit", str(tmp_path / "fit.npz"), "--test", str(tmp_path / "fit.npz"), "--out", str(tmp_path / "o")])
+    assert rc == 2 and "is the --fit file" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
