@@ -25,8 +25,9 @@ fall) and whose truth is slippery or stable:
   * the ceilings eq. 1's failure and fall calls leave: the slippery recall if every held slip
     were found, and the accuracy if every held grasp were classed right.
 
-The --fit file is scored too and marked in-sample. Written to OUT/slip_separability.json (the
-arguments, the fitted combination, per-file figures). Pure NumPy/SciPy on saved trials: seconds.
+The --fit file is scored too and marked in-sample. Written to OUT: slip_separability.json (the
+arguments, the fitted combination, per-file figures) and roc.png (the ROC of eq. 1, the twist
+variant and the combination, one panel per file). Pure NumPy/SciPy on saved trials: seconds.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ import numpy as np
 from bayesgrasp.core.errors import InputError
 from bayesgrasp.core.metric import GraspClass, score_tactile, score_tactile_twist
 from bayesgrasp.core.options import Parser, run_guarded
-from bayesgrasp.core.outputs import atomic_write_text, check_dir
+from bayesgrasp.core.outputs import check_dir, staged_dir
 from bayesgrasp.core.truth_class import truth_class
 
 PROG = "python -m bayesgrasp.benchmarks.slip_separability"
@@ -101,6 +102,34 @@ def roc_auc(positive: np.ndarray, score: np.ndarray) -> float:
         return float("nan")
     ranks = rankdata(score)
     return float((ranks[positive].sum() - n1 * (n1 + 1) / 2) / (n1 * n0))
+
+
+def roc_points(positive: np.ndarray, score: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(false positive rate, true positive rate) of every threshold of ``score``, from (0, 0) to (1, 1)."""
+    positive = np.asarray(positive, dtype=bool)
+    order = np.argsort(-np.asarray(score, dtype=np.float64), kind="stable")
+    tp = np.concatenate([[0], np.cumsum(positive[order])])
+    fp = np.concatenate([[0], np.cumsum(~positive[order])])
+    return fp / max(1, fp[-1]), tp / max(1, tp[-1])
+
+
+def plot_roc(path: Path, curves: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]], recall: float, fit: str) -> None:
+    """One panel per trials file: the ROC of eq. 1, the twist variant and the combination."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(4.2 * len(curves), 4.2))
+    axes = np.atleast_1d(fig.subplots(1, len(curves)))
+    for ax, (name, per) in zip(axes, curves.items()):
+        for label, (fpr, tpr) in per.items():
+            ax.plot(fpr, tpr, label=label)
+        ax.plot([0, 1], [0, 1], color="0.7", lw=0.8)
+        ax.axhline(recall, color="0.5", ls=":", lw=0.8)
+        ax.set_xlabel("stable grasps called slippery")
+        ax.set_ylabel("held slips found")
+        ax.set_title(f"{name}{' (fit set: in-sample)' if name == fit else ''}", fontsize=7)
+        ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
 
 
 def load_trials(path: str | Path) -> dict[str, np.ndarray]:
@@ -217,6 +246,11 @@ def evaluate(t: dict[str, np.ndarray], model: dict, recall: float) -> dict:
         if rec >= recall and (best is None or acc > best["accuracy"]):
             best = {"accuracy": acc, "slippery_recall": rec, "threshold": float(th)}
     out["oracle_frontier"] = best
+    out["_roc"] = {
+        "eq. 1": roc_points(slip, feats["eq1_slip_x"][rows]),
+        "twist variant": roc_points(slip, feats["twist_variant_slip_x"][rows]),
+        "combined": roc_points(slip, combined_score(model, feats, rows)),
+    }
     return out
 
 
@@ -258,9 +292,11 @@ def main(argv: list[str] | None = None) -> int:
             "bias": model["bias"],
             "weights": model["weights"].tolist(),
         }
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "slip_separability.json", json.dumps(res, indent=2) + "\n")
-        print(f"wrote {out / 'slip_separability.json'}")
+        curves = {name: r.pop("_roc") for name, r in res["files"].items()}
+        with staged_dir(out) as tmp:  # both files or neither
+            (tmp / "slip_separability.json").write_text(json.dumps(res, indent=2) + "\n")
+            plot_roc(tmp / "roc.png", curves, a.recall, str(a.fit))
+        print(f"wrote {out / 'slip_separability.json'} and {out / 'roc.png'}")
         return 0
 
     return run_guarded(PROG, body)

@@ -13,6 +13,7 @@ from bayesgrasp.benchmarks.slip_separability import (
     load_trials,
     main,
     roc_auc,
+    roc_points,
 )
 from bayesgrasp.core.metric import GraspClass
 
@@ -23,6 +24,10 @@ def test_roc_auc_of_separating_reversed_and_tied_scores():
     assert roc_auc(pos, np.array([3.0, 2.0, 1.0, 0.0])) == 0.0
     assert roc_auc(pos, np.zeros(4)) == 0.5
     assert np.isnan(roc_auc(np.zeros(4, bool), np.arange(4.0)))
+    fpr, tpr = roc_points(pos, np.array([0.0, 1.0, 2.0, 3.0]))
+    assert tpr[np.searchsorted(fpr, 0.0, side="right") - 1] == 1.0  # every slip found before any false alarm
+    assert (fpr[0], tpr[0], fpr[-1], tpr[-1]) == (0.0, 0.0, 1.0, 1.0)
+    assert np.isclose(np.trapezoid(tpr, fpr), 1.0)
 
 
 def _trials(path, n: int, twist_tells: bool, seed: int) -> None:
@@ -93,6 +98,7 @@ def test_command_writes_its_figures(tmp_path, capsys):
     assert doc["files"][str(tmp_path / "test.npz")]["combined_auc"] == 1.0
     assert len(doc["model"]["weights"]) == len(doc["model"]["features"])
     assert "oracle frontier" in capsys.readouterr().out
+    assert (out / "roc.png").stat().st_size > 10_000  # a drawn figure, not an empty canvas
 
 
 @pytest.mark.parametrize("bad", ["missing.npz", "notnpz.npz", "nokeys.npz", "array.npy", "nopads.npz", "shape.npz"])
