@@ -383,7 +383,9 @@ class RunOptions:
     """
 
     engine: str = option("local", "local processes, or Ray actors", choices=ENGINES)
-    workers: int = option(1, "worker processes / Ray actors; 1 runs in this process", metavar="W")
+    workers: int = option(
+        1, "worker processes (this one and W - 1 spawned) / Ray actors; 1 runs in this process", metavar="W"
+    )
     address: str | None = option(
         None, "Ray cluster address (with --engine ray; default: start a local Ray instance)", metavar="ADDR"
     )

@@ -3,11 +3,14 @@ the caller writes them. A shard's content never depends on the engine, the worke
 the threads per worker.
 
 - ``inline``: this process, one ``ShardWorker`` (``workers == 1`` with the local engine);
-- ``local``: a persistent pool of ``workers`` processes (multiprocessing "spawn": a fresh
-  interpreter, nothing inherited), started when the engine opens and kept until it closes.
-  Each process builds its ``ShardWorker`` (compiled cells, renderer) once per config and is
-  fed shard specs one at a time on its own queue, so starting processes is paid once per
-  engine, not per run: ``generate(..., engine=...)`` can reuse one engine for many datasets;
+- ``local``: this process and a persistent pool of ``workers - 1`` more processes
+  (multiprocessing "spawn": a fresh interpreter, nothing inherited), started when the engine
+  opens and kept until it closes. Each builds its ``ShardWorker`` (compiled cells, renderer)
+  once per config; the spawned ones are fed shard specs on their own queues, and this process
+  computes shards itself between collecting their results. It starts at once, while the
+  others import and compile (about 1.8 s on a 2-core machine), so 2 workers beat 1 even on a
+  few dozen trials; starting processes is paid once per engine, not per run:
+  ``generate(..., engine=...)`` can reuse one engine for many datasets;
 - ``ray``: ``workers`` Ray actors, each a ``ShardWorker``, on a local Ray instance or the
   cluster at ``address``. Results travel back through Ray's object store, so the workers need
   the ``bayesgrasp`` package installed but no shared file system.
@@ -56,7 +59,7 @@ class Engine:
         if opts.engine == "ray":
             self._ray_started = _ray_connect(opts)
         elif opts.workers > 1:
-            self._pool = _Pool(opts.workers, cfg, self.nthread)
+            self._pool = _Pool(opts.workers - 1, cfg, self.nthread)  # and this process
 
     def map(self, specs: list[ShardSpec], cfg: DatagenConfig | None = None) -> Iterator[ShardResult]:
         """Compute ``specs`` of ``cfg`` (default: the config the engine was opened with)."""
@@ -67,23 +70,26 @@ class Engine:
             return _ray(cfg, specs, self.opts, self.nthread)
         if self._pool is None:
             return self._map_inline(cfg, specs)
-        return self._pool.map(cfg, specs)
+        return self._pool.map(cfg, specs, self._inline_worker(cfg))
+
+    def _inline_worker(self, cfg: DatagenConfig) -> ShardWorker:
+        if self._inline is None or self._inline.cfg != cfg:
+            self._inline = None  # one config at a time: free the cells of the last one first
+            self._inline = ShardWorker(cfg, nthread=self.nthread)
+        return self._inline
 
     def _map_inline(self, cfg: DatagenConfig, specs: list[ShardSpec]) -> Iterator[ShardResult]:
-        if self._inline is None or self._inline.cfg != cfg:
-            self._inline = ShardWorker(cfg, nthread=self.nthread)
+        worker = self._inline_worker(cfg)
         for spec in specs:
-            yield self._inline.run_shard(spec)
+            yield worker.run_shard(spec)
 
     def wait_ready(self) -> None:
         """Block until the engine's workers are started and warm (cells compiled, renderers
         open) for its config; Ray actors start on their first shard."""
+        if self.opts.engine != "ray":
+            self._inline_worker(self.cfg).warm()
         if self._pool is not None:
             self._pool.wait_ready(self.cfg)
-        elif self.opts.engine != "ray":
-            if self._inline is None or self._inline.cfg != self.cfg:
-                self._inline = ShardWorker(self.cfg, nthread=self.nthread)
-            self._inline.warm()
 
     def close(self) -> None:
         if self._pool is not None:
@@ -193,11 +199,15 @@ class _Pool:
                 self.configs[i] = key
         return key
 
-    def _get(self):
+    def _get(self, block: bool = True):
+        """The next result of the pool as (worker, run tag, result); None at once if ``block``
+        is False and none is waiting. Raises the error a worker sent."""
         while True:
             try:
-                msg = self.results.get(timeout=POLL_S)
+                msg = self.results.get(timeout=POLL_S) if block else self.results.get_nowait()
             except queue.Empty:
+                if not block:
+                    return None
                 if not any(p.is_alive() for p in self.procs):
                     codes = ", ".join(str(p.exitcode) for p in self.procs)
                     raise SimulationError(
@@ -235,22 +245,34 @@ class _Pool:
             else:
                 raise SimulationError(f"a datagen worker failed while starting: {payload}")
 
-    def map(self, cfg: DatagenConfig, specs: list[ShardSpec]) -> Iterator[ShardResult]:
+    def map(
+        self, cfg: DatagenConfig, specs: list[ShardSpec], inline: ShardWorker | None = None
+    ) -> Iterator[ShardResult]:
+        """Compute ``specs`` on the pool and, with ``inline``, in this process too: whenever no
+        result of the pool is waiting, this process takes the next unqueued shard itself."""
         self._send_config(cfg)
         self.runs += 1
         run = f"run{self.runs}"
         todo = list(reversed(specs))
 
-        def feed(i: int) -> None:
-            while todo and self.outstanding[i] < self.IN_FLIGHT:
+        def feed(i: int, limit: int = self.IN_FLIGHT) -> None:
+            while todo and self.outstanding[i] < limit:
                 self.tasks[i].put(("run", run, todo.pop()))
                 self.outstanding[i] += 1
 
+        # One shard each to start with while this process works too: a freshly spawned worker
+        # needs about 1.8 s before its first shard, and a second one queued behind it would
+        # idle at the end of a short run while this process could have done it.
         for i in range(len(self.tasks)):
-            feed(i)
+            feed(i, 1 if inline is not None else self.IN_FLIGHT)
         done = 0
         while done < len(specs):
-            wid, tag, result = self._get()
+            got = self._get(block=not (inline is not None and todo))
+            if got is None:  # nothing from the pool yet: compute a shard here
+                done += 1
+                yield inline.run_shard(todo.pop())
+                continue
+            wid, tag, result = got
             feed(wid)
             if tag != run:
                 continue
