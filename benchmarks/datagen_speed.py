@@ -26,7 +26,6 @@ Ratios are meaningful only within one run (same machine, same load).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import subprocess
@@ -37,8 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
+from bayesgrasp.benchmarks.result_file import write_results
 from bayesgrasp.core.options import Parser, run_guarded
-from bayesgrasp.core.outputs import atomic_write_text, check_dir
+from bayesgrasp.core.outputs import check_dir
 
 OBJECTS = ("metal_bar", "yogurt")
 GRASPS_PER_SCENE = 10
@@ -282,9 +282,7 @@ def main(argv: list[str] | None = None) -> int:
             f"memory growth {res['peak_memory'][0]['trials']} -> {res['peak_memory'][1]['trials']} trials: "
             f"x{res['memory_growth_ratio']:.3f}"
         )
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "datagen_speed.json", json.dumps({"args": vars(a), "results": res}, indent=2))
-        print(f"saved {out / 'datagen_speed.json'}")
+        write_results(out, "datagen_speed.json", a, res)
         return 0
 
     return run_guarded("python -m bayesgrasp.benchmarks.datagen_speed", body)

@@ -22,15 +22,15 @@ Target: a mesh of up to 10k faces imported in at most 20 s cold. Prints and save
 from __future__ import annotations
 
 import argparse
-import json
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
+from bayesgrasp.benchmarks.result_file import write_results
 from bayesgrasp.core.options import Parser, run_guarded
-from bayesgrasp.core.outputs import atomic_write_text, check_dir
+from bayesgrasp.core.outputs import check_dir
 
 TARGET_COLD_S = 20.0
 EXTRA_S = 1.0
@@ -181,9 +181,7 @@ def main(argv: list[str] | None = None) -> int:
             f"slowest cold import with the user-mesh settings: {worst:.1f} s (target <= {TARGET_COLD_S:g} s: "
             f"{'met' if worst <= TARGET_COLD_S else 'NOT met'})"
         )
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "mesh_import.json", json.dumps({"args": vars(a), "results": res}, indent=2))
-        print(f"saved {out / 'mesh_import.json'}")
+        write_results(out, "mesh_import.json", a, res)
         return 0
 
     return run_guarded("python -m bayesgrasp.benchmarks.mesh_import", body)

@@ -247,19 +247,15 @@ def collect_simulated(config: FidelityConfig, seed: int, cell_config=None, progr
 
 def collect_dataset(path: str | Path) -> list[dict]:
     """One row per grasp of a VPT file (schema version 1 or 2), attributed as ``dataset info`` does."""
-    import h5py
-
     from bayesgrasp.core.errors import UnknownNameError
     from bayesgrasp.datagen.reader import open_vpt
     from bayesgrasp.sim.objects.registry import get_object
 
-    path = Path(path)
-    with open_vpt(path):  # refuses a missing, non-HDF5 or non-VPT file in one line
-        pass
-    with h5py.File(path, "r") as f:
-        g = {k: f["grasps"][k][()] for k in f["grasps"]}
-        names = [json.loads(s) for s in f["scenes/object_names"].asstr()[()]]
-        poses = f["scenes/object_poses"][()]
+    # open_vpt refuses a missing, non-HDF5 or non-VPT file in one line; read decodes the strings
+    with open_vpt(Path(path)) as f:
+        g = {k.split("/", 1)[1]: f.read(k) for k in f.fields if k.startswith("grasps/")}
+        names = [json.loads(s) for s in f.read("scenes/object_names")]
+        poses = f.read("scenes/object_poses")
     obj_names = [s.decode() if isinstance(s, bytes) else str(s) for s in g["object_name"]]
     pad = g.get("pad_channels")
     com_cache: dict[str, np.ndarray | None] = {}

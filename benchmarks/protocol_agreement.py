@@ -27,13 +27,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import time
 
 import numpy as np
 
+from bayesgrasp.benchmarks.result_file import write_results
 from bayesgrasp.core.options import Parser, run_guarded
-from bayesgrasp.core.outputs import atomic_write_text, check_dir
+from bayesgrasp.core.outputs import check_dir
 
 TARGET_AGREEMENT = 0.97
 FLOOR_SHIFT_PX = 1e-6
@@ -207,9 +207,7 @@ def main(argv: list[str] | None = None) -> int:
             f"steps per trial: fast {s['fast']:.0f}, full {s['full']:.0f} (x{s['full'] / s['fast']:.2f}); "
             f"wall per trial: fast {1e3 * w['fast']:.0f} ms, full {1e3 * w['full']:.0f} ms"
         )
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "protocol_agreement.json", json.dumps({"args": vars(a), "results": res}, indent=2))
-        print(f"saved {out / 'protocol_agreement.json'}")
+        write_results(out, "protocol_agreement.json", a, res)
         return 0
 
     return run_guarded("python -m bayesgrasp.benchmarks.protocol_agreement", body)

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import platform
 import time
@@ -37,8 +36,9 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
+from bayesgrasp.benchmarks.result_file import write_results
 from bayesgrasp.core.options import Parser, run_guarded
-from bayesgrasp.core.outputs import atomic_write_text, check_dir
+from bayesgrasp.core.outputs import check_dir
 
 OBJECTS = ("metal_bar", "yogurt")
 GRASPS_PER_SCENE = 10
@@ -234,9 +234,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         print(f"{'ms per global image (RGB+depth+mask)':<44}{d['global_rgb_depth_mask_ms']:>16.1f}")
         print(f"{'ms per side video frame (480x360)':<44}{d['side_video_frame_ms']:>16.1f}")
-        out.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(out / "sim_speed.json", json.dumps({"args": vars(a), "results": res}, indent=2))
-        print(f"saved {out / 'sim_speed.json'}")
+        write_results(out, "sim_speed.json", a, res)
         return 0
 
     return run_guarded("python -m bayesgrasp.benchmarks.sim_speed", body)

@@ -219,12 +219,15 @@ def evaluate(t: dict[str, np.ndarray], model: dict, recall: float) -> dict:
     held, eq1_cls = _held_pairs(t)
     feats = features(t["counts"], t["pads"])
     rows = held & (t["truth"] >= GraspClass.SLIPPERY)
-    slip = t["truth"][rows] == GraspClass.SLIPPERY
+    is_slip = t["truth"] == GraspClass.SLIPPERY  # every truth-slippery grasp, held or not
+    slip = is_slip[rows]
+    score_held = combined_score(model, feats, held)
+    score_rows = score_held[rows[held]]
     out = {
         "grasps": int(len(t["truth"])),
         "held_slippery_or_stable": int(rows.sum()),
         "held_slippery": int(slip.sum()),
-        "truth_slippery": int((t["truth"] == GraspClass.SLIPPERY).sum()),
+        "truth_slippery": int(is_slip.sum()),
         "feature_auc": {k: roc_auc(slip, feats[k][rows]) for k in FEATURES},
     }
     # what a perfect slippery/stable rule on the held grasps would reach, eq. 1's failure and fall
@@ -234,13 +237,11 @@ def evaluate(t: dict[str, np.ndarray], model: dict, recall: float) -> dict:
     n_slip = out["truth_slippery"]
     out["recall_ceiling"] = out["held_slippery"] / n_slip if n_slip else float("nan")
     out["accuracy_ceiling"] = float((perfect == t["truth"]).mean())
-    score_held = combined_score(model, feats, held)
-    out["combined_auc"] = roc_auc(slip, combined_score(model, feats, rows))
+    out["combined_auc"] = roc_auc(slip, score_rows)
     best = None
     for th in np.unique(score_held):
         cls = eq1_cls.copy()
         cls[held] = np.where(score_held >= th, GraspClass.SLIPPERY, GraspClass.STABLE)
-        is_slip = t["truth"] == GraspClass.SLIPPERY
         rec = float((cls[is_slip] == GraspClass.SLIPPERY).mean()) if is_slip.any() else float("nan")
         acc = float((cls == t["truth"]).mean())
         if rec >= recall and (best is None or acc > best["accuracy"]):
@@ -249,7 +250,7 @@ def evaluate(t: dict[str, np.ndarray], model: dict, recall: float) -> dict:
     out["_roc"] = {
         "eq. 1": roc_points(slip, feats["eq1_slip_x"][rows]),
         "twist variant": roc_points(slip, feats["twist_variant_slip_x"][rows]),
-        "combined": roc_points(slip, combined_score(model, feats, rows)),
+        "combined": roc_points(slip, score_rows),
     }
     return out
 
