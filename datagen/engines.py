@@ -6,10 +6,11 @@ the threads per worker.
 - ``local``: this process and a persistent pool of ``workers - 1`` more processes
   (multiprocessing "spawn": a fresh interpreter, nothing inherited), started when the engine
   opens and kept until it closes. Each builds its ``ShardWorker`` (compiled cells, renderer)
-  once per config; the spawned ones are fed shard specs on their own queues, and this process
-  computes shards itself between collecting their results. It starts at once, while the
-  others import and compile (about 1.8 s on a 2-core machine), so 2 workers beat 1 even on a
-  few dozen trials; starting processes is paid once per engine, not per run:
+  once per config; a collector thread gives each spawned worker its next shard spec the
+  moment it reports ready or sends a result (one shard at a time), and this process computes
+  the next unqueued shard itself whenever no result is waiting. It starts at once, while the
+  others import and compile (about 1.5-1.8 s on a 2-core machine), so 2 workers beat 1 even
+  on a few dozen trials; starting processes is paid once per engine, not per run:
   ``generate(..., engine=...)`` can reuse one engine for many datasets;
 - ``ray``: ``workers`` Ray actors, each a ``ShardWorker``, on a local Ray instance or the
   cluster at ``address``. Results travel back through Ray's object store, so the workers need
@@ -32,7 +33,12 @@ from bayesgrasp.datagen.plan import ShardSpec
 from bayesgrasp.datagen.worker import ShardResult, ShardWorker
 
 POLL_S = 1.0
-"""How often an idle local worker checks that its parent is still alive [s]."""
+"""How often an idle local worker checks that its parent is still alive, and the parent that
+its workers are [s]."""
+
+COLLECT_POLL_S = 0.05
+"""How long the parent's collector thread waits for a message before checking whether its run
+has ended [s]: the longest a finished run waits for the thread to stop."""
 
 
 def threads_per_worker(opts: RunOptions) -> int:
@@ -161,7 +167,7 @@ class _Pool:
     Each ``map`` call is a run with its own tag; results of an abandoned run (its consumer
     stopped early) are dropped when they arrive."""
 
-    IN_FLIGHT = 2  # shards queued per worker: the next one waits while the parent writes a result
+    IN_FLIGHT = 2  # shards queued per worker when this process computes none (``map`` without ``inline``)
 
     def __init__(self, n: int, cfg: DatagenConfig, nthread: int) -> None:
         ctx = mp.get_context("spawn")
@@ -199,34 +205,23 @@ class _Pool:
                 self.configs[i] = key
         return key
 
-    def _get(self, block: bool = True):
-        """The next result of the pool as (worker, run tag, result); None at once if ``block``
-        is False and none is waiting. Raises the error a worker sent."""
-        while True:
-            try:
-                msg = self.results.get(timeout=POLL_S) if block else self.results.get_nowait()
-            except queue.Empty:
-                if not block:
-                    return None
-                if not any(p.is_alive() for p in self.procs):
-                    codes = ", ".join(str(p.exitcode) for p in self.procs)
-                    raise SimulationError(
-                        f"every datagen worker process died (exit codes {codes}; out of memory, or a script "
-                        "without `if __name__ == '__main__':`?); finished shards are kept: run again with --resume"
-                    ) from None
-                continue
-            kind, wid, tag, payload = msg
-            if kind == "ready":
-                self.ready.add((wid, tag))
-                continue
-            if kind == "input":
-                raise InputError(payload)
-            if kind == "sim":
-                raise SimulationError(payload)
-            if kind == "bug":
-                raise RuntimeError(f"a datagen worker failed:\n{payload}")
-            self.outstanding[wid] -= 1
-            return wid, tag, payload
+    def _error(self, kind: str, payload: str) -> Exception:
+        """The exception a worker's error message of ``kind`` stands for."""
+        if kind == "input":
+            return InputError(payload)
+        if kind == "sim":
+            return SimulationError(payload)
+        return RuntimeError(f"a datagen worker failed:\n{payload}")
+
+    def _dead_worker(self) -> Exception | None:
+        """A SimulationError naming the first worker process that has died, if any has."""
+        for i, p in enumerate(self.procs):
+            if not p.is_alive():
+                return SimulationError(
+                    f"datagen worker process {i + 1} died (exit code {p.exitcode}; out of memory, or a script "
+                    "without `if __name__ == '__main__':`?); finished shards are kept: run again with --resume"
+                )
+        return None
 
     def wait_ready(self, cfg: DatagenConfig) -> None:
         """Block until every worker has built (and warmed) the worker of ``cfg``."""
@@ -248,36 +243,93 @@ class _Pool:
     def map(
         self, cfg: DatagenConfig, specs: list[ShardSpec], inline: ShardWorker | None = None
     ) -> Iterator[ShardResult]:
-        """Compute ``specs`` on the pool and, with ``inline``, in this process too: whenever no
-        result of the pool is waiting, this process takes the next unqueued shard itself."""
-        self._send_config(cfg)
+        """Compute ``specs`` on the pool and, with ``inline``, in this process too.
+
+        A collector thread takes the pool's messages as they come and gives a worker its next
+        shard at once (when it reports ready for this config, and after each result), so a
+        spawned worker never waits for this process to finish a shard of its own. This process
+        takes the next unqueued shard itself whenever no result is waiting. With ``inline``
+        each spawned worker has one shard at a time: a second one queued behind it could be
+        left waiting at the end of a run while this process sits idle (measured: 4 shards on 2
+        workers took 3 shard times instead of 2)."""
+        import threading
+
+        key = self._send_config(cfg)
         self.runs += 1
         run = f"run{self.runs}"
         todo = list(reversed(specs))
+        limit = 1 if inline is not None else self.IN_FLIGHT
+        lock = threading.Lock()  # todo, outstanding and ready: shared with the collector
+        got: queue.Queue = queue.Queue()  # ("ok", result) or ("error", exception) for this thread
+        stop = threading.Event()
 
-        def feed(i: int, limit: int = self.IN_FLIGHT) -> None:
+        def feed(i: int) -> None:  # with the lock held
+            if (i, key) not in self.ready:
+                return
             while todo and self.outstanding[i] < limit:
                 self.tasks[i].put(("run", run, todo.pop()))
                 self.outstanding[i] += 1
 
-        # One shard each to start with while this process works too: a freshly spawned worker
-        # needs about 1.8 s before its first shard, and a second one queued behind it would
-        # idle at the end of a short run while this process could have done it.
-        for i in range(len(self.tasks)):
-            feed(i, 1 if inline is not None else self.IN_FLIGHT)
+        def collect() -> None:
+            idle_s = 0.0
+            try:
+                while not stop.is_set():
+                    try:
+                        msg = self.results.get(timeout=COLLECT_POLL_S)
+                    except queue.Empty:
+                        idle_s += COLLECT_POLL_S
+                        if idle_s >= POLL_S:
+                            idle_s = 0.0
+                            dead = self._dead_worker()
+                            if dead is not None:
+                                got.put(("error", dead))
+                                return
+                        continue
+                    kind, wid, tag, payload = msg
+                    if kind not in ("ready", "ok"):
+                        got.put(("error", self._error(kind, payload)))
+                        return
+                    with lock:
+                        if kind == "ready":
+                            self.ready.add((wid, tag))
+                        else:
+                            self.outstanding[wid] -= 1
+                        feed(wid)
+                    if kind == "ok" and tag == run:  # results of an abandoned run are dropped
+                        got.put(("ok", payload))
+            except BaseException as exc:  # pragma: no cover - a bug here must not hang the run
+                got.put(("error", exc))
+
+        collector = threading.Thread(target=collect, name="datagen-collector", daemon=True)
+        with lock:
+            for i in range(len(self.tasks)):
+                feed(i)
+        collector.start()
         done = 0
-        while done < len(specs):
-            got = self._get(block=not (inline is not None and todo))
-            if got is None:  # nothing from the pool yet: compute a shard here
+        try:
+            while done < len(specs):
+                try:
+                    kind, payload = got.get_nowait()
+                except queue.Empty:
+                    spec = None
+                    if inline is not None:
+                        with lock:
+                            spec = todo.pop() if todo else None
+                    if spec is not None:  # nothing from the pool yet: compute a shard here
+                        done += 1
+                        yield inline.run_shard(spec)
+                        continue
+                    try:
+                        kind, payload = got.get(timeout=POLL_S)
+                    except queue.Empty:
+                        continue
+                if kind == "error":
+                    raise payload
                 done += 1
-                yield inline.run_shard(todo.pop())
-                continue
-            wid, tag, result = got
-            feed(wid)
-            if tag != run:
-                continue
-            done += 1
-            yield result
+                yield payload
+        finally:
+            stop.set()
+            collector.join()
 
     def close(self) -> None:
         for q in self.tasks:

@@ -213,6 +213,30 @@ def test_two_workers_give_the_same_file(base, tmp_path):
     assert_same_content(base, out)
 
 
+def test_a_reused_engine_drops_an_abandoned_run_and_names_a_dead_worker(base, tmp_path):
+    import multiprocessing as mp
+
+    from bayesgrasp.core.errors import SimulationError
+    from bayesgrasp.datagen.engines import open_engine
+
+    opts = RunOptions(workers=2, progress=False)
+    with open_engine(CFG, opts) as engine:
+        engine.wait_ready()
+        run = engine.map(shard_specs(CFG))
+        next(run)
+        run.close()  # the consumer stops after one shard: the rest of that run must not leak into the next
+        out = tmp_path / "reused.h5"
+        s = generate(CFG, out, opts, overwrite=True, engine=engine)
+        assert s.shards_computed == 4
+        assert_same_content(base, out)
+        (worker,) = mp.active_children()
+        worker.kill()
+        worker.join()
+        # its first shard is queued to it at once: the run must stop with its name, not hang
+        with pytest.raises(SimulationError, match=r"^datagen worker process 1 died \(exit code -9; .*--resume$"):
+            list(engine.map(shard_specs(CFG)))
+
+
 def test_ray_gives_the_same_file(base, tmp_path):
     ray = pytest.importorskip("ray")
     out = tmp_path / "ray.h5"
