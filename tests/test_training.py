@@ -279,3 +279,23 @@ def test_init_from_copies_the_gre_backbone_and_not_the_head(tmp_path):
     compact, _ = networks.build_network("scg", "compact", 64, pretrained=False)
     with pytest.raises(InputError, match="do not fit a mobilenet_v3_small"):
         training.init_from_state(compact, gre_state, gre.checkpoint)
+
+
+def test_the_training_estimate_follows_the_backbone_and_the_input_size():
+    from bayesgrasp.cli.train import CPU_S_PER_SAMPLE_EPOCH, estimate_text
+
+    data = _bars(n_scenes=150, per_scene=10)  # 1500 grasps, 3000 with the 180 deg copies
+    compact = training.TrainConfig(arch="compact", epochs=20)
+    # 2400 training samples x 20 epochs x 2.5 ms, plus a third of the 600 test samples: 129 s
+    assert estimate_text(data, "scg", compact) == "20 epochs x 2400 training samples: about 2 min on CPU (2 cores)"
+    quick = estimate_text(data, "scg", training.TrainConfig.quick(epochs=20))
+    assert quick.startswith("20 epochs x ") and quick.endswith("about 1 min on CPU (2 cores)")
+    paper = estimate_text(data, "scg", training.TrainConfig(arch="paper", epochs=20))
+    ratio = CPU_S_PER_SAMPLE_EPOCH["resnet50"] / (CPU_S_PER_SAMPLE_EPOCH["cnn4"] / 4)
+    assert paper.endswith(f"h on CPU (2 cores); --quick trains the plain CNN at 32 px, about {ratio:.0f} x faster")
+    # the GRE trains VGG-16 in the paper family: slower per sample than the ResNet-50 of the SCG
+    gre = training.TrainConfig(arch="paper", epochs=1, max_train_samples=1000, max_test_samples=1)
+    scg = dataclasses.replace(gre)
+    assert float(estimate_text(data, "gre", gre).split("about ")[1].split()[0]) > float(
+        estimate_text(data, "scg", scg).split("about ")[1].split()[0]
+    )

@@ -46,12 +46,21 @@ QUICK_HELP = (
     "stopping on a 15 %% validation split after 20-60 epochs); other options override it"
 )
 
-CPU_S_PER_SAMPLE_EPOCH = {"cnn": 0.0068, "compact": 0.05, "paper": 0.35}
-"""Wall seconds per training sample and epoch on 2 CPU cores, data pipeline and test pass
-included (cnn: the plain 4-block CNN at 64 px; compact: MobileNetV3-small at 64 px; paper: ResNet-50 / VGG-16 at 224 px). From
-CPU time measured on the 2-core development machine (compact: 0.09 CPU-s per sample-epoch
-in a whole training, ResNet-50: 0.65 CPU-s per sample forward and backward), halved for two
-cores. Only for the estimate printed before training."""
+CPU_S_PER_SAMPLE_EPOCH = {
+    "cnn4": 0.0015,
+    "cnn4s": 0.0006,
+    "mobilenet_v3_small": 0.0025,
+    "resnet50": 0.31,
+    "vgg16": 0.77,
+}
+"""Wall seconds per training sample and epoch on 2 CPU cores at the backbone's arch input size
+(``networks.ARCHS``: 64 px for the plain CNNs and MobileNetV3-Small, 224 px for ResNet-50 and
+VGG-16), the validation and test passes included; scaled with the square of ``--input-px``.
+Measured on the 2-core development machine on 2026-12-17 with torch 2.14: the SCG on the
+1500-grasp quick dataset (2024 training patches), 20 epochs, cnn4 3.81 s an epoch at 64 px
+(1.07 s at 32 px), MobileNetV3-Small 5.53 s; ResNet-50 (batch 25) and VGG-16 (batch 20) at
+224 px 0.31 and 0.77 s a sample for a training step; cnn4s, the strided variant, 2.5 x faster
+than cnn4. Only for the estimate printed before training."""
 
 
 def train_options():
@@ -142,6 +151,7 @@ def check_init_from(cfg, kind: str) -> None:
 def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
     """'about X min' for ``n_trainings`` trainings of ``cfg`` on ``data`` (an estimate)."""
     from bayesgrasp.learning import networks
+    from bayesgrasp.learning.training import TrainConfig
     from bayesgrasp.learning.windows import window_origins
 
     r = cfg.resolved(kind)
@@ -155,12 +165,18 @@ def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
     if r.max_train_samples is not None:
         n_train = min(n_train, r.max_train_samples)
     n_test = n - n_train if r.max_test_samples is None else min(n - n_train, r.max_test_samples)
-    scale = (r.input_px / networks.arch(r.arch).input_px) ** 2
-    s = CPU_S_PER_SAMPLE_EPOCH[r.arch] * scale * r.epochs * (n_train + 0.3 * n_test) * n_trainings
+    a = networks.arch(r.arch)
+    per_sample_s = CPU_S_PER_SAMPLE_EPOCH[a.backbones[kind]] * (r.input_px / a.input_px) ** 2
+    s = per_sample_s * r.epochs * (n_train + 0.3 * n_test) * n_trainings
     where = "on CPU (2 cores)" if r.device == "cpu" else f"on CPU; {r.device} is faster"
     runs = f"{n_trainings} trainings x " if n_trainings > 1 else ""
     when = f"about {s / 3600:.1f} h" if s >= 5400 else f"about {max(1, round(s / 60))} min"
-    quick = "" if s < 600 or r.arch == "cnn" else "; --quick trains the plain CNN, about 25 x faster"
+    quick = ""
+    if s >= 600 and r.arch != "cnn":  # what --quick (the plain CNN at its input size) would take instead
+        q = networks.arch("cnn")
+        quick_px = TrainConfig.quick().input_px
+        quick_s = CPU_S_PER_SAMPLE_EPOCH[q.backbones[kind]] * (quick_px / q.input_px) ** 2
+        quick = f"; --quick trains the plain CNN at {quick_px} px, about {per_sample_s / quick_s:.0f} x faster"
     return f"{runs}{r.epochs} epochs x {n_train} training samples: {when} {where}{quick}"
 
 

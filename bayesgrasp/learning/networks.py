@@ -94,12 +94,13 @@ class Arch:
 
 ARCHS: dict[str, Arch] = {
     "paper": Arch("paper", 224, {"gre": "vgg16", "scg": "resnet50", "vision": "resnet50"}),
-    # A plain 4-block CNN (``PlainCNN``): about 0.1 M parameters and, on this machine's CPU, some
-    # 25 x faster to train per sample than MobileNetV3-small at the same 64 px (whose depthwise
-    # convolutions and squeeze-excitation blocks are slow on a CPU at small sizes). It is what the
-    # quick preset trains; there are no ImageNet weights for it. The GRE, whose windows are the
-    # largest training set and the easiest task (97 % on the known split), uses the strided
-    # variant, 2.5 x faster.
+    # A plain 4-block CNN (``PlainCNN``): about 0.1 M parameters, no ImageNet weights; what the
+    # quick preset trains, at 32 px. Measured on this machine's 2 CPU cores (2026-12-17, torch
+    # 2.14, the SCG on the 1500-grasp quick dataset): 3.8 s an epoch at 64 px, 1.1 s at 32 px,
+    # against 5.5 s for MobileNetV3-Small at 64 px (an earlier round measured 25 x per sample
+    # at 64 px; on this build the gap is 1.45 x at 64 px and 5 x for the quick preset's 32 px).
+    # The GRE, whose windows are the largest training set and the easiest task (97 % on the
+    # known split), uses the strided variant, 2.5 x faster.
     "cnn": Arch("cnn", 64, {"gre": "cnn4s", "scg": "cnn4", "vision": "cnn4"}),
     "compact": Arch(
         "compact",
