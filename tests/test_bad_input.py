@@ -468,6 +468,13 @@ BENCHMARK_CASES = [
     ("pl-device", "policy_latency", ["--device", "cuda:99"], 2, "cuda:99"),
     ("pl-out-suffix", "policy_latency", ["--out", "latency.txt"], 2, "--out must name a .json file"),
     ("pl-out-unwritable", "policy_latency", ["--out", f"{UNWRITABLE}/l.json"], 2, UNWRITABLE),
+    ("ts-arch", "train_speed", ["--archs", "cnn,huge"], 2, "--archs 'cnn,huge': valid names are cnn, compact, paper"),
+    ("ts-models-empty", "train_speed", ["--models", ","], 2, "--models ',': valid names are gre, scg, vision"),
+    ("ts-steps-zero", "train_speed", ["--steps", "0"], 2, "--steps"),
+    ("ts-threads-zero", "train_speed", ["--threads", "0"], 2, "--threads"),
+    ("ts-data-missing", "train_speed", ["--data", "{in}/none.h5"], 2, "none.h5"),
+    ("ts-data-garbage", "train_speed", ["--data", "{in}/garbage.npy"], 2, "garbage.npy"),
+    ("ts-out-unwritable", "train_speed", ["--out", UNWRITABLE], 2, UNWRITABLE),
 ]
 
 if not torch.cuda.is_available():  # on a machine with a GPU these are valid devices
