@@ -24,6 +24,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import queue
+import threading
 import traceback
 from collections.abc import Iterator
 
@@ -39,6 +40,9 @@ its workers are [s]."""
 COLLECT_POLL_S = 0.05
 """How long the parent's collector thread waits for a message before checking whether its run
 has ended [s]: the longest a finished run waits for the thread to stop."""
+
+COLLECT_JOIN_S = 2.0
+"""The longest a run waits for its collector thread to stop [s]."""
 
 
 def threads_per_worker(opts: RunOptions) -> int:
@@ -178,7 +182,6 @@ class _Pool:
             for i, q in enumerate(self.tasks)
         ]
         import signal
-        import threading
 
         # Started with SIGINT ignored, the workers' interpreters keep ignoring it from their first
         # instruction on (a Ctrl-C while they import would print their tracebacks); the parent
@@ -194,7 +197,9 @@ class _Pool:
         self.configs = [""] * n  # the config each worker was sent
         self.ready: set[tuple[int, str]] = set()
         self.outstanding = [0] * n
+        self.failed: dict[int, str] = {}  # worker -> the error it sent (it has stopped since)
         self.runs = 0
+        self._collector: tuple[threading.Event, threading.Thread] | None = None  # the current run's
         self._send_config(cfg)
 
     def _send_config(self, cfg: DatagenConfig) -> str:
@@ -203,6 +208,7 @@ class _Pool:
             if self.configs[i] != key:
                 q.put(("config", key, cfg))
                 self.configs[i] = key
+                self.ready.discard((i, key))  # it rebuilds: ready again only when it says so
         return key
 
     def _error(self, kind: str, payload: str) -> Exception:
@@ -214,30 +220,46 @@ class _Pool:
         return RuntimeError(f"a datagen worker failed:\n{payload}")
 
     def _dead_worker(self) -> Exception | None:
-        """A SimulationError naming the first worker process that has died, if any has."""
+        """A SimulationError naming the first worker process that has stopped, if any has."""
         for i, p in enumerate(self.procs):
-            if not p.is_alive():
+            if p.is_alive():
+                continue
+            if i in self.failed:
                 return SimulationError(
-                    f"datagen worker process {i + 1} died (exit code {p.exitcode}; out of memory, or a script "
-                    "without `if __name__ == '__main__':`?); finished shards are kept: run again with --resume"
+                    f"datagen worker process {i + 1} stopped after an error in an earlier run "
+                    f"({self.failed[i].splitlines()[-1]}); open a new engine"
                 )
+            return SimulationError(
+                f"datagen worker process {i + 1} died (exit code {p.exitcode}; out of memory, or a script "
+                "without `if __name__ == '__main__':`?); finished shards are kept: run again with --resume"
+            )
         return None
+
+    def _stop_collector(self) -> None:
+        """Stop the collector of the last run, if it still runs (its consumer never closed it)."""
+        if self._collector is not None:
+            stop, thread = self._collector
+            stop.set()
+            thread.join(timeout=COLLECT_JOIN_S)
+            self._collector = None
 
     def wait_ready(self, cfg: DatagenConfig) -> None:
         """Block until every worker has built (and warmed) the worker of ``cfg``."""
+        self._stop_collector()
         key = self._send_config(cfg)
         while not all((i, key) in self.ready for i in range(len(self.tasks))):
             try:
                 kind, wid, tag, payload = self.results.get(timeout=POLL_S)
             except queue.Empty:
                 if not all(p.is_alive() for p in self.procs):
-                    raise SimulationError("a datagen worker process died while starting") from None
+                    raise self._dead_worker() from None
                 continue
             if kind == "ready":
                 self.ready.add((wid, tag))
             elif kind == "ok":
                 self.outstanding[wid] -= 1  # a result of an abandoned run
             else:
+                self.failed[wid] = payload
                 raise SimulationError(f"a datagen worker failed while starting: {payload}")
 
     def map(
@@ -248,52 +270,46 @@ class _Pool:
         A collector thread takes the pool's messages as they come and gives a worker its next
         shard at once (when it reports ready for this config, and after each result), so a
         spawned worker never waits for this process to finish a shard of its own. This process
-        takes the next unqueued shard itself whenever no result is waiting. With ``inline``
-        each spawned worker has one shard at a time: a second one queued behind it could be
-        left waiting at the end of a run while this process sits idle (measured: 4 shards on 2
-        workers took 3 shard times instead of 2)."""
-        import threading
-
+        takes the next unqueued shard itself whenever no result is waiting, and checks every
+        ``POLL_S`` that the workers live. With ``inline`` each spawned worker has one shard at a
+        time: a second one queued behind it could be left waiting at the end of a run while this
+        process sits idle (measured: 4 shards on 2 workers took 3 shard times instead of 2).
+        A new run (or ``wait_ready``) stops the collector of the last one: resuming an older
+        run's iterator after that raises."""
+        self._stop_collector()
         key = self._send_config(cfg)
         self.runs += 1
         run = f"run{self.runs}"
         todo = list(reversed(specs))
         limit = 1 if inline is not None else self.IN_FLIGHT
-        lock = threading.Lock()  # todo, outstanding and ready: shared with the collector
+        lock = threading.Lock()  # todo, outstanding, ready and stop: shared with the collector
         got: queue.Queue = queue.Queue()  # ("ok", result) or ("error", exception) for this thread
         stop = threading.Event()
 
         def feed(i: int) -> None:  # with the lock held
-            if (i, key) not in self.ready:
+            if stop.is_set() or (i, key) not in self.ready:
                 return
             while todo and self.outstanding[i] < limit:
                 self.tasks[i].put(("run", run, todo.pop()))
                 self.outstanding[i] += 1
 
         def collect() -> None:
-            idle_s = 0.0
             try:
                 while not stop.is_set():
                     try:
-                        msg = self.results.get(timeout=COLLECT_POLL_S)
+                        kind, wid, tag, payload = self.results.get(timeout=COLLECT_POLL_S)
                     except queue.Empty:
-                        idle_s += COLLECT_POLL_S
-                        if idle_s >= POLL_S:
-                            idle_s = 0.0
-                            dead = self._dead_worker()
-                            if dead is not None:
-                                got.put(("error", dead))
-                                return
                         continue
-                    kind, wid, tag, payload = msg
-                    if kind not in ("ready", "ok"):
-                        got.put(("error", self._error(kind, payload)))
-                        return
                     with lock:
                         if kind == "ready":
                             self.ready.add((wid, tag))
-                        else:
+                        elif kind == "ok":
                             self.outstanding[wid] -= 1
+                        else:  # the worker has stopped; this run fails, unless it was an older run's shard
+                            self.failed[wid] = payload
+                            if tag in (run, key):  # a shard of this run, or building this config
+                                got.put(("error", self._error(kind, payload)))
+                            continue
                         feed(wid)
                     if kind == "ok" and tag == run:  # results of an abandoned run are dropped
                         got.put(("ok", payload))
@@ -301,13 +317,16 @@ class _Pool:
                 got.put(("error", exc))
 
         collector = threading.Thread(target=collect, name="datagen-collector", daemon=True)
+        self._collector = (stop, collector)
         with lock:
             for i in range(len(self.tasks)):
                 feed(i)
         collector.start()
-        done = 0
+        done, dead_seen = 0, False
         try:
             while done < len(specs):
+                if stop.is_set():  # only a newer run sets it before this loop ends
+                    raise RuntimeError(f"datagen {run} was superseded by a newer run on its engine")
                 try:
                     kind, payload = got.get_nowait()
                 except queue.Empty:
@@ -322,14 +341,29 @@ class _Pool:
                     try:
                         kind, payload = got.get(timeout=POLL_S)
                     except queue.Empty:
+                        if stop.is_set():
+                            continue  # superseded: said at the top of the loop
+                        if not collector.is_alive():  # pragma: no cover - it forwards its own failures
+                            raise RuntimeError("the datagen result collector stopped") from None
+                        # A dead worker is reported at the second check in a row: time for the
+                        # collector to forward the error a worker sent before it stopped.
+                        dead = self._dead_worker()
+                        if dead is not None and dead_seen:
+                            raise dead from None
+                        dead_seen = dead is not None
                         continue
                 if kind == "error":
                     raise payload
                 done += 1
                 yield payload
         finally:
-            stop.set()
-            collector.join()
+            with lock:
+                stop.set()
+            # Bounded: a collector stuck reading a message a killed worker never finished writing
+            # is a daemon thread, left behind.
+            collector.join(timeout=COLLECT_JOIN_S)
+            if self._collector is not None and self._collector[1] is collector:
+                self._collector = None
 
     def close(self) -> None:
         for q in self.tasks:

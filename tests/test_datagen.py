@@ -229,6 +229,14 @@ def test_a_reused_engine_drops_an_abandoned_run_and_names_a_dead_worker(base, tm
         s = generate(CFG, out, opts, overwrite=True, engine=engine)
         assert s.shards_computed == 4
         assert_same_content(base, out)
+        # an abandoned run never closed: the next run stops it, and resuming it then says so
+        left = engine.map(shard_specs(CFG))
+        next(left)
+        again = tmp_path / "again.h5"
+        generate(CFG, again, opts, overwrite=True, engine=engine)
+        assert_same_content(base, again)
+        with pytest.raises(RuntimeError, match=r"^datagen run\d+ was superseded by a newer run on its engine$"):
+            next(left)
         (worker,) = mp.active_children()
         worker.kill()
         worker.join()
