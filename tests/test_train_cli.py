@@ -330,3 +330,19 @@ def test_paper_arch_trains_through_the_cli(kind, data_file, tmp_path, capsys):
     assert rc == 0, err
     meta = json.loads((tmp_path / "config.json").read_text())
     assert meta["backbone"] == {"gre": "vgg16", "scg": "resnet50"}[kind] and meta["input_px"] == 224
+
+
+@pytest.mark.parametrize("command", ["train", "eval", "pretrain", "reproduce", "table1", "datagen"])
+def test_help_does_not_load_torch(command):
+    """The options are generated from configs and tables that live without PyTorch, so --help
+    answers at once (loading torch and torchvision took 4 s here)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\nfrom bayesgrasp.cli import main\n"
+        f"try:\n    main([{command!r}, '--help'])\nexcept SystemExit:\n    pass\n"
+        "print('TORCH-LOADED' if 'torch' in sys.modules else 'NO-TORCH')"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip().endswith("NO-TORCH") and "usage: bayesgrasp" in out

@@ -30,7 +30,7 @@ examples:
 
 def options():
     from bayesgrasp.core.options import ConfigOptions
-    from bayesgrasp.learning.pretraining import PretrainConfig
+    from bayesgrasp.learning.pretrain_config import PretrainConfig  # torch-free: --help stays fast
 
     return ConfigOptions(PretrainConfig, dest_prefix="pre")
 

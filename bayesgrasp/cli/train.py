@@ -66,7 +66,7 @@ than cnn4. Only for the estimate printed before training."""
 def train_options():
     """The ``TrainConfig`` options (generated from its fields by ``bayesgrasp.core.options``)."""
     from bayesgrasp.core.options import ConfigOptions
-    from bayesgrasp.learning.training import TrainConfig
+    from bayesgrasp.learning.train_config import TrainConfig  # torch-free: --help stays fast
 
     return ConfigOptions(TrainConfig, dest_prefix="cfg")
 
@@ -181,14 +181,14 @@ def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
 
 
 def add_data_args(p: argparse.ArgumentParser, model_default: str | None) -> None:
-    from bayesgrasp.learning import networks
+    from bayesgrasp.learning import kinds  # not networks: --help without loading torch
 
     p.add_argument("--data", required=True, metavar="PATH", help="VPT dataset file (.h5, docs/dataset_schema.md)")
     p.add_argument(
         "--model",
         required=model_default is None,
         default=model_default,
-        choices=tuple(networks.MODEL_KINDS),
+        choices=tuple(kinds.MODEL_KINDS),
         help="which classifier",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (created; files in it are replaced)")

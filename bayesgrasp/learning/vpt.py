@@ -25,21 +25,13 @@ import numpy as np
 import torch
 from torch.utils.data import Dataset
 
-from bayesgrasp.core.constants import FALLING_MAX_SCORE, GRASPABLE_MIN_SCORE, STABLE_MIN_SCORE
 from bayesgrasp.core.errors import InputError
 from bayesgrasp.learning import patches as patches_mod
 from bayesgrasp.learning import windows as windows_mod
+from bayesgrasp.learning.kinds import GRE_THRESHOLD, SCG_THRESHOLD, VISION_THRESHOLD  # noqa: F401 - the label rules
 
 log = logging.getLogger(__name__)
 
-SCG_THRESHOLD = STABLE_MIN_SCORE
-"""SCG label: 1 when score > 0.85 (paper Sec. IV.B), the 'stable' class."""
-
-VISION_THRESHOLD = FALLING_MAX_SCORE
-"""Vision-baseline label: 1 when score > 0.5 (paper Sec. V.D): vision sees drops, not slip."""
-
-GRE_THRESHOLD = GRASPABLE_MIN_SCORE
-"""GRE label: a window is positive when it holds a grasp with score > 0 (paper Sec. IV.A)."""
 
 _SCENE_KEYS = ("rgb", "object_mask", "object_names")
 _GRASP_KEYS = ("scene_index", "u_px", "v_px", "angle_deg", "score", "class", "object_name", "valid")
