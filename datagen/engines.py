@@ -171,8 +171,6 @@ class _Pool:
     Each ``map`` call is a run with its own tag; results of an abandoned run (its consumer
     stopped early) are dropped when they arrive."""
 
-    IN_FLIGHT = 2  # shards queued per worker when this process computes none (``map`` without ``inline``)
-
     def __init__(self, n: int, cfg: DatagenConfig, nthread: int) -> None:
         ctx = mp.get_context("spawn")
         self.results = ctx.Queue()
@@ -235,6 +233,16 @@ class _Pool:
             )
         return None
 
+    def _record(self, kind: str, wid: int, tag: str, payload) -> None:
+        """Book a worker's message: ready for a config, a result in (its slot free again), or
+        the error after which it stopped."""
+        if kind == "ready":
+            self.ready.add((wid, tag))
+        elif kind == "ok":
+            self.outstanding[wid] -= 1
+        else:
+            self.failed[wid] = payload
+
     def _stop_collector(self) -> None:
         """Stop the collector of the last run, if it still runs (its consumer never closed it)."""
         if self._collector is not None:
@@ -251,27 +259,22 @@ class _Pool:
             try:
                 kind, wid, tag, payload = self.results.get(timeout=POLL_S)
             except queue.Empty:
-                if not all(p.is_alive() for p in self.procs):
-                    raise self._dead_worker() from None
+                dead = self._dead_worker()
+                if dead is not None:
+                    raise dead from None
                 continue
-            if kind == "ready":
-                self.ready.add((wid, tag))
-            elif kind == "ok":
-                self.outstanding[wid] -= 1  # a result of an abandoned run
-            else:
-                self.failed[wid] = payload
+            self._record(kind, wid, tag, payload)  # an "ok" here is a result of an abandoned run
+            if kind not in ("ready", "ok"):
                 raise SimulationError(f"a datagen worker failed while starting: {payload}")
 
-    def map(
-        self, cfg: DatagenConfig, specs: list[ShardSpec], inline: ShardWorker | None = None
-    ) -> Iterator[ShardResult]:
-        """Compute ``specs`` on the pool and, with ``inline``, in this process too.
+    def map(self, cfg: DatagenConfig, specs: list[ShardSpec], inline: ShardWorker) -> Iterator[ShardResult]:
+        """Compute ``specs`` on the pool and in this process too (``inline``, its worker).
 
         A collector thread takes the pool's messages as they come and gives a worker its next
         shard at once (when it reports ready for this config, and after each result), so a
         spawned worker never waits for this process to finish a shard of its own. This process
         takes the next unqueued shard itself whenever no result is waiting, and checks every
-        ``POLL_S`` that the workers live. With ``inline`` each spawned worker has one shard at a
+        ``POLL_S`` that the workers live. Each spawned worker has one shard at a
         time: a second one queued behind it could be left waiting at the end of a run while this
         process sits idle (measured: 4 shards on 2 workers took 3 shard times instead of 2).
         A new run (or ``wait_ready``) stops the collector of the last one: resuming an older
@@ -281,7 +284,6 @@ class _Pool:
         self.runs += 1
         run = f"run{self.runs}"
         todo = list(reversed(specs))
-        limit = 1 if inline is not None else self.IN_FLIGHT
         lock = threading.Lock()  # todo, outstanding, ready and stop: shared with the collector
         got: queue.Queue = queue.Queue()  # ("ok", result) or ("error", exception) for this thread
         stop = threading.Event()
@@ -289,7 +291,7 @@ class _Pool:
         def feed(i: int) -> None:  # with the lock held
             if stop.is_set() or (i, key) not in self.ready:
                 return
-            while todo and self.outstanding[i] < limit:
+            if todo and self.outstanding[i] == 0:  # one shard at a time (docstring)
                 self.tasks[i].put(("run", run, todo.pop()))
                 self.outstanding[i] += 1
 
@@ -301,13 +303,9 @@ class _Pool:
                     except queue.Empty:
                         continue
                     with lock:
-                        if kind == "ready":
-                            self.ready.add((wid, tag))
-                        elif kind == "ok":
-                            self.outstanding[wid] -= 1
-                        else:  # the worker has stopped; this run fails, unless it was an older run's shard
-                            self.failed[wid] = payload
-                            if tag in (run, key):  # a shard of this run, or building this config
+                        self._record(kind, wid, tag, payload)
+                        if kind not in ("ready", "ok"):  # the worker has stopped: this run fails if
+                            if tag in (run, key):  # it was a shard of this run, or building this config
                                 got.put(("error", self._error(kind, payload)))
                             continue
                         feed(wid)
@@ -330,10 +328,8 @@ class _Pool:
                 try:
                     kind, payload = got.get_nowait()
                 except queue.Empty:
-                    spec = None
-                    if inline is not None:
-                        with lock:
-                            spec = todo.pop() if todo else None
+                    with lock:
+                        spec = todo.pop() if todo else None
                     if spec is not None:  # nothing from the pool yet: compute a shard here
                         done += 1
                         yield inline.run_shard(spec)
