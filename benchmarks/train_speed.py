@@ -71,9 +71,9 @@ def _train_rate(model, x, y, weight, batch_size: int, steps: int, warmup: int, t
     """Training images/s of ``model`` on batches cycled from uint8 ``x`` (N, C, n, n)."""
     import torch
 
-    old = torch.get_num_threads()
-    torch.set_num_threads(threads)
-    try:
+    from bayesgrasp.learning.device import torch_threads
+
+    with torch_threads(threads):
         fmt = torch.channels_last if channels_last else torch.contiguous_format
         model = model.to(memory_format=fmt).train()
         opt = torch.optim.SGD(model.parameters(), lr=1e-3, momentum=0.9)
@@ -90,28 +90,22 @@ def _train_rate(model, x, y, weight, batch_size: int, steps: int, warmup: int, t
             if i >= warmup:
                 elapsed += time.perf_counter() - t0
         return steps * batch_size / elapsed
-    finally:
-        torch.set_num_threads(old)
 
 
 def _infer_rate(model, x, steps: int, threads: int) -> float:
-    import torch
-
+    """Images/s of ``training.predict`` on one batch of ``INFER_BATCH`` (``x`` repeated if shorter)."""
+    from bayesgrasp.learning.device import torch_threads
     from bayesgrasp.learning.training import predict
 
-    old = torch.get_num_threads()
-    torch.set_num_threads(threads)
-    try:
-        model = model.to(memory_format=torch.contiguous_format)
-        batch = x[:INFER_BATCH] if len(x) >= INFER_BATCH else x.repeat((-(-INFER_BATCH // len(x)), 1, 1, 1))
-        batch = batch[:INFER_BATCH]
+    reps = -(-INFER_BATCH // len(x))
+    batch = (x.repeat((reps, 1, 1, 1)) if reps > 1 else x)[:INFER_BATCH]
+    passes = max(1, steps // 4)
+    with torch_threads(threads):
         predict(model, batch)  # warm-up
         t0 = time.perf_counter()
-        for _ in range(max(1, steps // 4)):
+        for _ in range(passes):
             predict(model, batch)
-        return max(1, steps // 4) * len(batch) / (time.perf_counter() - t0)
-    finally:
-        torch.set_num_threads(old)
+        return passes * len(batch) / (time.perf_counter() - t0)
 
 
 def _run_name(threads: int, channels_last: bool) -> str:
@@ -130,7 +124,6 @@ def measure(
 ) -> list[dict]:
     """One row per (arch, model): the rates of the module docstring and the split's sizes."""
     import torch
-    from torch.utils.data import Subset
     from tqdm.auto import tqdm
 
     from bayesgrasp.learning import networks, training
@@ -143,16 +136,10 @@ def measure(
         train_ds, val_ds, test_ds = training.make_splits(data, kind, cfg)
         if len(train_ds) == 0:
             raise InputError(f"the data have no {kind} training samples (arch {arch})")
-        if isinstance(train_ds, Subset):
-            base, idx = train_ds.dataset, list(train_ds.indices)
-        else:
-            base, idx = train_ds, list(range(len(train_ds)))
-        cut = Subset(base, idx[:cut_samples])
         t0 = time.perf_counter()
-        x, y = training.materialise(cut)
-        cut_rate = len(cut) / (time.perf_counter() - t0)
-        counts = torch.bincount(y, minlength=2).float().clamp(min=1.0)
-        weight = counts.sum() / (2.0 * counts)
+        x, y = training.materialise(train_ds, first=cut_samples)
+        cut_rate = len(y) / (time.perf_counter() - t0)
+        weight = training.class_weights(y)
         row = {
             "arch": arch,
             "model": kind,

@@ -299,3 +299,16 @@ def test_the_training_estimate_follows_the_backbone_and_the_input_size():
     assert float(estimate_text(data, "gre", gre).split("about ")[1].split()[0]) > float(
         estimate_text(data, "scg", scg).split("about ")[1].split()[0]
     )
+
+
+def test_materialise_cuts_a_prefix_and_class_weights_invert_the_frequencies():
+    data = _bars()
+    cfg = training.TrainConfig(epochs=1, test_fraction=0.2, augment_180=False).resolved("scg")
+    train_ds, _, _ = training.make_splits(data, "scg", cfg)
+    x, y = training.materialise(train_ds)
+    x5, y5 = training.materialise(train_ds, first=5)
+    assert x5.shape[0] == 5 and torch.equal(x5, x[:5]) and torch.equal(y5, y[:5])
+    w = training.class_weights(torch.tensor([0, 0, 0, 1]))
+    torch.testing.assert_close(w, torch.tensor([4 / 6, 4 / 2]))
+    # an absent class counts once: counts (1, 2), n = 3
+    torch.testing.assert_close(training.class_weights(torch.tensor([1, 1])), torch.tensor([3 / 2, 3 / 4]))

@@ -150,14 +150,14 @@ def check_init_from(cfg, kind: str) -> None:
 
 def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
     """'about X min' for ``n_trainings`` trainings of ``cfg`` on ``data`` (an estimate)."""
-    from bayesgrasp.learning import networks
-    from bayesgrasp.learning.training import TrainConfig
+    from bayesgrasp.learning import kinds
+    from bayesgrasp.learning.train_config import TrainConfig
     from bayesgrasp.learning.windows import window_origins
 
     r = cfg.resolved(kind)
     per_copy = (
         data.n_scenes * len(window_origins(*data.image_size))
-        if networks.model_kind(kind).sample == "window"
+        if kinds.model_kind(kind).sample == "window"
         else data.n_grasps
     )
     n = per_copy * (2 if r.augment_180 else 1)
@@ -165,7 +165,7 @@ def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
     if r.max_train_samples is not None:
         n_train = min(n_train, r.max_train_samples)
     n_test = n - n_train if r.max_test_samples is None else min(n - n_train, r.max_test_samples)
-    a = networks.arch(r.arch)
+    a = kinds.arch(r.arch)
     per_sample_s = CPU_S_PER_SAMPLE_EPOCH[a.backbones[kind]] * (r.input_px / a.input_px) ** 2
     s = per_sample_s * r.epochs * (n_train + 0.3 * n_test) * n_trainings
     where = "on CPU (2 cores)" if r.device == "cpu" else f"on CPU; {r.device} is faster"
@@ -173,7 +173,7 @@ def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
     when = f"about {s / 3600:.1f} h" if s >= 5400 else f"about {max(1, round(s / 60))} min"
     quick = ""
     if s >= 600 and r.arch != "cnn":  # what --quick (the plain CNN at its input size) would take instead
-        q = networks.arch("cnn")
+        q = kinds.arch("cnn")
         quick_px = TrainConfig.quick().input_px
         quick_s = CPU_S_PER_SAMPLE_EPOCH[q.backbones[kind]] * (quick_px / q.input_px) ** 2
         quick = f"; --quick trains the plain CNN at {quick_px} px, about {per_sample_s / quick_s:.0f} x faster"

@@ -1,6 +1,10 @@
-"""Checking a torch device name against what torch sees on this machine."""
+"""Checking a torch device name against what torch sees on this machine; torch's CPU threads
+for a block of work."""
 
 from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
 
 import torch
 
@@ -32,3 +36,16 @@ def check_device(device: str, flag: str = "--device") -> torch.device:
             raise InputError(f"{flag} {device}: the MPS backend is not available here; use {flag} cpu")
         return d
     raise InputError(f"{flag} {device}: only cpu, cuda[:N] and mps are supported")
+
+
+@contextlib.contextmanager
+def torch_threads(n: int | None) -> Iterator[None]:
+    """Run the block with ``n`` torch CPU threads (None or 0: leave them as they are), and put
+    the previous count back after it, also when it raises."""
+    old = torch.get_num_threads()
+    if n:
+        torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(old)

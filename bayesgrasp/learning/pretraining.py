@@ -47,6 +47,7 @@ from bayesgrasp import __version__
 from bayesgrasp.core.errors import InputError
 from bayesgrasp.learning import networks, training, vpt
 from bayesgrasp.learning import patches as patches_mod
+from bayesgrasp.learning.device import torch_threads
 from bayesgrasp.learning.pretrain_config import PretrainConfig  # noqa: F401 - re-exported
 
 log = logging.getLogger(__name__)
@@ -145,38 +146,32 @@ def pretrain(data: vpt.VPTData, cfg: PretrainConfig, out_dir: str | Path, progre
     is_val = rng.random(len(x)) < cfg.val_fraction
     x_tr, y_tr = x[~is_val], y[~is_val]
     x_va, y_va = x[is_val], y[is_val]
-    old_threads = torch.get_num_threads()
-    if cfg.num_threads:
-        torch.set_num_threads(cfg.num_threads)
-    try:
-        with torch.random.fork_rng(devices=[]):
-            torch.manual_seed(cfg.seed)
-            model = pretext_network(cfg, y_tr.mean(0))
-            opt = torch.optim.SGD(model.parameters(), lr=cfg.lr, momentum=0.9)
-            sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=cfg.epochs)
-            gen = torch.Generator().manual_seed(cfg.seed)
-            bar = tqdm(range(cfg.epochs), desc="pretrain (RGB -> height map)", unit="epoch", disable=not progress)
-            train_mse = float("nan")
-            for _ in bar:
-                model.train()
-                order = torch.randperm(len(x_tr), generator=gen)
-                total, seen = 0.0, 0
-                for i in range(0, len(order) - 1, cfg.batch_size):
-                    idx = order[i : i + cfg.batch_size]
-                    if len(idx) < 2:
-                        continue
-                    loss = torch.nn.functional.mse_loss(model(x_tr[idx].float().div_(255.0)), y_tr[idx])
-                    opt.zero_grad()
-                    loss.backward()
-                    opt.step()
-                    total += loss.item() * len(idx)
-                    seen += len(idx)
-                sched.step()
-                train_mse = total / max(seen, 1)
-                bar.set_postfix(rmse_mm=f"{math.sqrt(train_mse) * HEIGHT_SCALE_MM:.1f}")
-            val_mse = _mse(model, x_va, y_va)
-    finally:
-        torch.set_num_threads(old_threads)
+    with torch_threads(cfg.num_threads), torch.random.fork_rng(devices=[]):
+        torch.manual_seed(cfg.seed)
+        model = pretext_network(cfg, y_tr.mean(0))
+        opt = torch.optim.SGD(model.parameters(), lr=cfg.lr, momentum=0.9)
+        sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=cfg.epochs)
+        gen = torch.Generator().manual_seed(cfg.seed)
+        bar = tqdm(range(cfg.epochs), desc="pretrain (RGB -> height map)", unit="epoch", disable=not progress)
+        train_mse = float("nan")
+        for _ in bar:
+            model.train()
+            order = torch.randperm(len(x_tr), generator=gen)
+            total, seen = 0.0, 0
+            for i in range(0, len(order) - 1, cfg.batch_size):
+                idx = order[i : i + cfg.batch_size]
+                if len(idx) < 2:
+                    continue
+                loss = torch.nn.functional.mse_loss(model(x_tr[idx].float().div_(255.0)), y_tr[idx])
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+                total += loss.item() * len(idx)
+                seen += len(idx)
+            sched.step()
+            train_mse = total / max(seen, 1)
+            bar.set_postfix(rmse_mm=f"{math.sqrt(train_mse) * HEIGHT_SCALE_MM:.1f}")
+        val_mse = _mse(model, x_va, y_va)
     constant = float(((y_va - y_tr.mean(0)) ** 2).mean()) if len(y_va) else float("nan")
     result = PretrainResult(
         checkpoint=out_dir / "model.pt",

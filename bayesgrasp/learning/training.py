@@ -45,6 +45,7 @@ from bayesgrasp.core.paper import paper_holdout_accuracy, paper_known_accuracy
 from bayesgrasp.learning import networks, vpt
 from bayesgrasp.learning import patches as patches_mod
 from bayesgrasp.learning import windows as windows_mod
+from bayesgrasp.learning.device import torch_threads
 from bayesgrasp.learning.train_config import MAX_EPOCHS, QUICK_PATCH_PX, TrainConfig  # noqa: F401 - re-exported
 
 log = logging.getLogger(__name__)
@@ -212,14 +213,15 @@ def _cap(ds: Dataset, cap: int | None, rng: np.random.Generator) -> Dataset:
 # Cached samples and classification figures
 
 
-def materialise(ds: Dataset) -> tuple[torch.Tensor, torch.Tensor]:
-    """(images (N, C, n, n) uint8, labels (N,) int64) of every sample of ``ds``, computed once
-    (C: the dataset's channels, 3 or 4).
+def materialise(ds: Dataset, first: int | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """(images (N, C, n, n) uint8, labels (N,) int64) of every sample of ``ds`` (of its first
+    ``first`` only, when given), computed once (C: the dataset's channels, 3 or 4).
 
     Training reads batches from these tensors: the patches and windows are cut once per
     training instead of once per epoch (at 64 px, 3000 patches are 37 MB).
     """
     base, idx = (ds.dataset, list(ds.indices)) if isinstance(ds, Subset) else (ds, range(len(ds)))
+    idx = idx[:first]
     n = len(idx)
     if n == 0:
         c = getattr(base, "channels", 3)
@@ -229,6 +231,13 @@ def materialise(ds: Dataset) -> tuple[torch.Tensor, torch.Tensor]:
     return torch.from_numpy(np.ascontiguousarray(images.transpose(0, 3, 1, 2))), torch.from_numpy(
         labels.astype(np.int64)
     )
+
+
+def class_weights(labels: torch.Tensor) -> torch.Tensor:
+    """(2,) loss weights by inverse class frequency of the 0/1 ``labels``: n / (2 n_c), a class
+    absent from them counted once (the training's ``class_weighting``)."""
+    counts = torch.bincount(labels, minlength=2).float().clamp(min=1.0)
+    return counts.sum() / (2.0 * counts)
 
 
 def _as_float(x: torch.Tensor, device: str) -> torch.Tensor:
@@ -362,83 +371,76 @@ def train(
     x_va, y_va = materialise(val_ds)
     x_te, y_te = materialise(test_ds)
     majority = int(y_tr.float().mean() > 0.5)
-    old_threads = torch.get_num_threads()
-    if cfg.num_threads:
-        torch.set_num_threads(cfg.num_threads)
     history: list[EpochRecord] = []
     best_epoch, best_state, best_val = 0, None, float("inf")
-    try:
-        with torch.random.fork_rng(devices=[]):
-            torch.manual_seed(cfg.seed)
-            model, source = networks.build_network(
-                model_kind,
-                cfg.arch,
-                cfg.input_px,
-                pretrained=cfg.pretrained,
-                weights_path=cfg.weights_path,
-                patch_px=cfg.patch_px,
-                channels=cfg.channels(model_kind),
-            )
-            if init_state is not None:
-                n_init = init_from_state(model, init_state, cfg.init_from)
-                source = f"{source}; then {n_init} tensors from {cfg.init_from}"
-            model.to(cfg.device)
-            gen = torch.Generator().manual_seed(cfg.seed)
-            weight = None
-            if cfg.class_weighting:
-                counts = torch.bincount(y_tr, minlength=2).float().clamp(min=1.0)
-                weight = (counts.sum() / (2.0 * counts)).to(cfg.device)
-            opt = torch.optim.SGD(model.parameters(), lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
-            n_train, bs = len(y_tr), cfg.batch_size
-            bar = tqdm(range(1, cfg.epochs + 1), desc=f"train {model_kind}", unit="epoch", disable=not progress)
-            for epoch in bar:
-                t0 = time.perf_counter()
-                model.train()
-                loss_sum, correct, seen = 0.0, 0, 0
-                order = torch.randperm(n_train, generator=gen)
-                for i in range(0, n_train, bs):
-                    idx = order[i : i + bs]
-                    if len(idx) < 2 and n_train > 1:  # batch norm needs 2
-                        continue
-                    x, y = _as_float(x_tr[idx], cfg.device), y_tr[idx].to(cfg.device)
-                    logits = model(x)
-                    loss = torch.nn.functional.cross_entropy(logits, y, weight=weight)
-                    opt.zero_grad()
-                    loss.backward()
-                    opt.step()
-                    loss_sum += loss.item() * len(y)
-                    correct += int((logits.argmax(1) == y).sum())
-                    seen += len(y)
-                test_f = classification_figures(y_te.numpy(), predict(model, x_te), majority)
-                val_loss = float("nan")
-                if len(y_va):
-                    val_loss = classification_figures(y_va.numpy(), predict(model, x_va), majority)["loss"]
-                rec = EpochRecord(
-                    epoch,
-                    loss_sum / max(seen, 1),
-                    correct / max(seen, 1),
-                    test_f["loss"],
-                    test_f["accuracy"],
-                    time.perf_counter() - t0,
-                    val_loss,
-                )
-                history.append(rec)
-                bar.set_postfix(loss=f"{rec.train_loss:.3f}", val=f"{val_loss:.3f}", test=f"{test_f['accuracy']:.2f}")
-                if len(y_va) and val_loss < best_val:
-                    best_epoch, best_val = epoch, val_loss
-                    best_state = {k: v.detach().clone() for k, v in model.state_dict().items()}
-                if cfg.patience and epoch >= cfg.min_epochs and epoch - best_epoch >= cfg.patience:
-                    break
-            if best_state is not None:
-                model.load_state_dict(best_state)
-            else:
-                best_epoch = len(history)
-            recalibrate_batch_norm(model, x_tr, cfg.batch_size)
-            train_f = classification_figures(y_tr.numpy(), predict(model, x_tr), majority)
-            val_f = classification_figures(y_va.numpy(), predict(model, x_va), majority)
+    with torch_threads(cfg.num_threads), torch.random.fork_rng(devices=[]):
+        torch.manual_seed(cfg.seed)
+        model, source = networks.build_network(
+            model_kind,
+            cfg.arch,
+            cfg.input_px,
+            pretrained=cfg.pretrained,
+            weights_path=cfg.weights_path,
+            patch_px=cfg.patch_px,
+            channels=cfg.channels(model_kind),
+        )
+        if init_state is not None:
+            n_init = init_from_state(model, init_state, cfg.init_from)
+            source = f"{source}; then {n_init} tensors from {cfg.init_from}"
+        model.to(cfg.device)
+        gen = torch.Generator().manual_seed(cfg.seed)
+        weight = None
+        if cfg.class_weighting:
+            weight = class_weights(y_tr).to(cfg.device)
+        opt = torch.optim.SGD(model.parameters(), lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
+        n_train, bs = len(y_tr), cfg.batch_size
+        bar = tqdm(range(1, cfg.epochs + 1), desc=f"train {model_kind}", unit="epoch", disable=not progress)
+        for epoch in bar:
+            t0 = time.perf_counter()
+            model.train()
+            loss_sum, correct, seen = 0.0, 0, 0
+            order = torch.randperm(n_train, generator=gen)
+            for i in range(0, n_train, bs):
+                idx = order[i : i + bs]
+                if len(idx) < 2 and n_train > 1:  # batch norm needs 2
+                    continue
+                x, y = _as_float(x_tr[idx], cfg.device), y_tr[idx].to(cfg.device)
+                logits = model(x)
+                loss = torch.nn.functional.cross_entropy(logits, y, weight=weight)
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+                loss_sum += loss.item() * len(y)
+                correct += int((logits.argmax(1) == y).sum())
+                seen += len(y)
             test_f = classification_figures(y_te.numpy(), predict(model, x_te), majority)
-    finally:
-        torch.set_num_threads(old_threads)
+            val_loss = float("nan")
+            if len(y_va):
+                val_loss = classification_figures(y_va.numpy(), predict(model, x_va), majority)["loss"]
+            rec = EpochRecord(
+                epoch,
+                loss_sum / max(seen, 1),
+                correct / max(seen, 1),
+                test_f["loss"],
+                test_f["accuracy"],
+                time.perf_counter() - t0,
+                val_loss,
+            )
+            history.append(rec)
+            bar.set_postfix(loss=f"{rec.train_loss:.3f}", val=f"{val_loss:.3f}", test=f"{test_f['accuracy']:.2f}")
+            if len(y_va) and val_loss < best_val:
+                best_epoch, best_val = epoch, val_loss
+                best_state = {k: v.detach().clone() for k, v in model.state_dict().items()}
+            if cfg.patience and epoch >= cfg.min_epochs and epoch - best_epoch >= cfg.patience:
+                break
+        if best_state is not None:
+            model.load_state_dict(best_state)
+        else:
+            best_epoch = len(history)
+        recalibrate_batch_norm(model, x_tr, cfg.batch_size)
+        train_f = classification_figures(y_tr.numpy(), predict(model, x_tr), majority)
+        val_f = classification_figures(y_va.numpy(), predict(model, x_va), majority)
+        test_f = classification_figures(y_te.numpy(), predict(model, x_te), majority)
     train_acc, test_acc = train_f["accuracy"], test_f["accuracy"]
 
     meta = {
