@@ -250,7 +250,7 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
     held = summary["outcomes"]["vision_top"]
     summary["headroom"] = (held["slippery"] + held["falling"]) / len(rows) if rows else float("nan")
     summary["candidate_success_rate"] = float(np.mean([r["n_success"] / 54 for r in rows])) if rows else float("nan")
-    from bayesgrasp.core.provenance import package_versions
+    from bayesgrasp.core.provenance import float_path, package_versions
 
     return {
         "benchmark": "candidate_ceiling",
@@ -260,6 +260,7 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
         "summary": summary,
         "rows": rows,
         "package_versions": package_versions(),
+        "float_path": float_path(),
     }
 
 

@@ -592,9 +592,19 @@ def write_report(
     lines += ["## Stages", "", "| stage | seconds | reused |", "|---|---|---|"]
     for k, v in times.items():
         lines.append(f"| {k} | {v:.0f} | {'yes' if reused.get(k) else 'no'} |")
-    from bayesgrasp.core.provenance import package_versions
+    from bayesgrasp.core.provenance import float_path, package_versions
 
-    lines += ["", f"Package versions: `{json.dumps(package_versions())}`", ""]
+    fp = float_path()
+    lines += [
+        "",
+        f"Package versions: `{json.dumps(package_versions())}`",
+        "",
+        f"Floating-point path: `{fp['float_path_id']}` ({fp['cpu']}, {fp['simd_level']}, FMA {fp['fma']}, "
+        f"{fp['libc']}). The same seed gives the same dataset bytes and Table I attempts on the same path; "
+        "on another CPU type the simulation's classes and figures agree within the tolerances the README "
+        "states (What is deterministic where).",
+        "",
+    ]
     path = out / "report.md"
     tmp = out / "report.md.part"
     tmp.write_text("\n".join(lines))

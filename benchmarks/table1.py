@@ -805,7 +805,7 @@ def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None
     _atomic_text(paths["_attempts.csv"], buf.getvalue())
     _atomic_text(paths[".md"], "# Table I in simulation\n\n" + markdown_table(result))
     bar_chart(result, paths[".png"])
-    from bayesgrasp.core.provenance import package_versions
+    from bayesgrasp.core.provenance import float_path, package_versions
 
     meta = {
         "config": result.config.to_dict(),
@@ -813,6 +813,7 @@ def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None
         "scenes_used": result.scenes_used,
         "shortfall": result.shortfall,
         "package_versions": package_versions(),
+        "float_path": float_path(),
         **(extra or {}),
     }
     _atomic_text(paths["_config.json"], json.dumps(meta, indent=2))

@@ -44,6 +44,12 @@ has ended [s]: the longest a finished run waits for the thread to stop."""
 COLLECT_JOIN_S = 2.0
 """The longest a run waits for its collector thread to stop [s]."""
 
+CLOSE_JOIN_S = 10.0
+"""How long a normal close waits for each idle worker to exit before terminating it [s]."""
+
+KILL_JOIN_S = 5.0
+"""How long a close waits for a terminated (then a killed) worker to end [s]."""
+
 
 def threads_per_worker(opts: RunOptions) -> int:
     """Simulation threads of each worker: ``opts.threads``, or (0) this machine's CPUs shared
@@ -101,9 +107,12 @@ class Engine:
         if self._pool is not None:
             self._pool.wait_ready(self.cfg)
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
+        """Free the engine. ``abort`` (an interrupted or failed run): stop the worker processes at
+        once instead of letting them finish their shard (issue 27: Ctrl-C took 10.7 s); a shard in
+        progress is lost, as a killed run's, and ``--resume`` computes it again."""
         if self._pool is not None:
-            self._pool.close()
+            self._pool.close(abort=abort)
             self._pool = None
         if self._ray_started:
             import ray
@@ -114,8 +123,8 @@ class Engine:
     def __enter__(self) -> Engine:
         return self
 
-    def __exit__(self, *exc) -> None:
-        self.close()
+    def __exit__(self, exc_type, *exc) -> None:
+        self.close(abort=exc_type is not None)
 
 
 def open_engine(cfg: DatagenConfig, opts: RunOptions) -> Engine:
@@ -361,19 +370,28 @@ class _Pool:
             if self._collector is not None and self._collector[1] is collector:
                 self._collector = None
 
-    def close(self) -> None:
-        for q in self.tasks:
-            q.put(None)
-        for p in self.procs:
-            p.join(timeout=10)
+    def close(self, abort: bool = False) -> None:
+        """Stop the workers: ask them to exit after their current task (``abort`` False: up to
+        ``CLOSE_JOIN_S`` each, then terminated), or terminate them at once (``abort``: Ctrl-C or an
+        error; SIGTERM ends a worker inside MuJoCo too, it has no handler for it)."""
+        self._stop_collector()
+        if not abort:
+            for q in self.tasks:
+                q.put(None)
+            for p in self.procs:
+                p.join(timeout=CLOSE_JOIN_S)
         for p in self.procs:
             if p.is_alive():
                 p.terminate()
         for p in self.procs:
-            p.join(timeout=5)
-        for q in self.tasks:
+            p.join(timeout=KILL_JOIN_S)
+            if p.is_alive():  # pragma: no cover - SIGTERM is not handled in the workers
+                p.kill()
+                p.join(timeout=KILL_JOIN_S)
+        for q in (*self.tasks, self.results):
+            if abort:  # what is still queued for a terminated worker must not hold up this process's exit
+                q.cancel_join_thread()
             q.close()
-        self.results.close()
 
 
 RAY_PROBE_TIMEOUT_S = 5.0

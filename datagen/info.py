@@ -78,6 +78,7 @@ class DatasetInfo:
     far_mm: float
     no_com: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
+    float_path: dict = field(default_factory=dict)  # the writer's, {} in files before issue 23
     score: np.ndarray = field(default=None, repr=False)
     cls: np.ndarray = field(default=None, repr=False)
     tactile: np.ndarray = field(default=None, repr=False)
@@ -107,6 +108,7 @@ class DatasetInfo:
             "far_mm": self.far_mm,
             "no_com": list(self.no_com),
             "notes": list(self.notes),
+            "float_path": self.float_path,
         }
 
 
@@ -133,6 +135,7 @@ def dataset_info(path: str | Path, near_mm: float = 15.0, far_mm: float = 35.0) 
         scene_names = [json.loads(s) for s in f.read("scenes/object_names")]
         poses = f.read("scenes/object_poses")
         header = f
+        writer_float_path = json.loads(f.attr("float_path_json", "{}") or "{}")
     n_scenes = len(scene_names)
     ok = valid & (si >= 0) & (si < n_scenes) & np.isfinite(score)
     attributed = np.full(len(si), NONE, dtype=object)
@@ -173,6 +176,7 @@ def dataset_info(path: str | Path, near_mm: float = 15.0, far_mm: float = 35.0) 
         complete=header.complete,
         created_by=header.created_by,
         seed=header.seed,
+        float_path=writer_float_path,
         n_scenes=n_scenes,
         n_grasps=len(si),
         n_valid=int(ok.sum()),
@@ -228,6 +232,15 @@ def format_info(info: DatasetInfo) -> str:
     lines = [
         f"{info.path}: schema_version {info.schema_version}, complete {'yes' if info.complete else 'NO'}, "
         f"{info.created_by or 'unknown writer'}, seed {info.seed}",
+        *(
+            [
+                f"made on float path {info.float_path.get('float_path_id', '?')} ({info.float_path.get('cpu', '?')}, "
+                f"{info.float_path.get('simd_level', '?')}, {info.float_path.get('libc', '?')}): the same seed gives "
+                "the same bytes on the same path"
+            ]
+            if info.float_path
+            else []
+        ),
         f"{info.n_scenes} scenes, {info.n_grasps} grasps ({info.n_valid} valid, {info.n_grasps - info.n_valid} invalid "
         "or unusable); the reader's 180 deg augmentation doubles them",
         "",

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bayesgrasp.core import fpmath
 from bayesgrasp.core.errors import InputError
 
 
@@ -107,7 +108,7 @@ def object_frame(mask: np.ndarray, label: int) -> ObjectFrame:
 
 def angle_of(direction_uv: np.ndarray) -> float:
     """Finger-line angle [deg] in [0, 180) of an image direction (du, dv): from +u towards -v."""
-    return float(np.degrees(np.arctan2(-direction_uv[1], direction_uv[0])) % 180.0)
+    return float(np.degrees(fpmath.arctan2(-direction_uv[1], direction_uv[0])) % 180.0)
 
 
 def sample_grasps(

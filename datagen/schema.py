@@ -65,6 +65,7 @@ ROOT_ATTRS = (
     "config_json",
     "seed",
     "package_versions_json",
+    "float_path_json",
     "metric_config_json",
     "tactile_config_json",
     "image_width_px",

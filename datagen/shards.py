@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from bayesgrasp.core.errors import InputError
+from bayesgrasp.core.provenance import float_path
 from bayesgrasp.core.version import package_version
 from bayesgrasp.datagen import schema
 from bayesgrasp.datagen.config import DatagenConfig
@@ -54,6 +55,9 @@ def _root_attrs(f, cfg: DatagenConfig, complete: bool) -> None:
     f.attrs["config_json"] = cfg.to_json()
     f.attrs["seed"] = np.int64(cfg.seed)
     f.attrs["package_versions_json"] = json.dumps(schema.package_versions(), sort_keys=True)
+    # The machine's floating-point path (CPU SIMD level, libc, ...): the same bits are promised on
+    # the same path only (README, "What is deterministic where").
+    f.attrs["float_path_json"] = json.dumps(float_path(), sort_keys=True)
     f.attrs["metric_config_json"] = json.dumps(cfg.metric.to_dict(), sort_keys=True)
     f.attrs["tactile_config_json"] = json.dumps(dataclasses.asdict(cfg.cell.tactile), sort_keys=True)
     f.attrs["image_width_px"] = np.int64(schema.IMAGE_WIDTH_PX)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from bayesgrasp.core import fpmath
 from bayesgrasp.core.errors import InputError
 
 
@@ -48,7 +49,7 @@ class CameraConfig:
     @property
     def fovy_deg(self) -> float:
         """Vertical field of view [deg]."""
-        return float(np.degrees(2 * np.arctan(self.height_px / 2 / self.focal_px)))
+        return float(np.degrees(2 * fpmath.arctan(self.height_px / 2 / self.focal_px)))
 
     @property
     def principal_point_px(self) -> tuple[float, float]:

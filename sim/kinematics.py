@@ -25,6 +25,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from bayesgrasp.core import fpmath
 from bayesgrasp.core.errors import SimulationError
 from bayesgrasp.sim.ur5 import DH_A_M, DH_ALPHA_RAD, DH_D_M, dh_forward
 
@@ -95,23 +96,23 @@ def ur5_ik_all(t06: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p6, x6, y6, z6 = t06[:, :3, 3], t06[:, :3, 0], t06[:, :3, 1], t06[:, :3, 2]
     p5 = p6 - d6 * z6  # origin of frame 5: the flange sits d6 along its own z axis
     r = np.hypot(p5[:, 0], p5[:, 1])
-    phi = np.arctan2(p5[:, 1], p5[:, 0])
+    phi = fpmath.arctan2(p5[:, 1], p5[:, 0])
     # joint 1: frames 1-4 share the direction z1 = (sin q1, -cos q1, 0), and p5 . z1 = d4
-    asn = np.arcsin(np.clip(d4 / np.maximum(r, 1e-300), -1.0, 1.0))
+    asn = fpmath.arcsin(np.clip(d4 / np.maximum(r, 1e-300), -1.0, 1.0))
     reach1 = r >= abs(d4) * (1 - _UNREACHABLE_TOL)
     q1 = np.stack([phi + asn, phi + np.pi - asn], axis=1)  # (n, 2)
     s1, c1 = np.sin(q1), np.cos(q1)
     # joint 5: z1 seen in frame 6 is (c6 s5, -s6 s5, c5), and p6 . z1 = d4 + d6 c5
     c5 = ((p6[:, None, 0] * s1 - p6[:, None, 1] * c1) - d4) / d6  # (n, 2)
     reach5 = np.abs(c5) <= 1 + _UNREACHABLE_TOL
-    a5 = np.arccos(np.clip(c5, -1.0, 1.0))
+    a5 = fpmath.arccos(np.clip(c5, -1.0, 1.0))
     q5 = np.stack([a5, -a5], axis=2)  # (n, 2 shoulder, 2 wrist)
     vx = x6[:, None, 0] * s1 - x6[:, None, 1] * c1
     vy = y6[:, None, 0] * s1 - y6[:, None, 1] * c1
     s5 = np.sin(q5)
     singular = np.abs(s5) < 1e-10
     safe = np.where(singular, 1.0, s5)
-    q6 = np.where(singular, 0.0, np.arctan2(-vy[:, :, None] / safe, vx[:, :, None] / safe))
+    q6 = np.where(singular, 0.0, fpmath.arctan2(-vy[:, :, None] / safe, vx[:, :, None] / safe))
     # frame 4 in frame 1: T14 = T01^-1 T06 T56^-1 T45^-1
     t10 = _F_INV[0] @ _rz(-q1)  # (n, 2, 4, 4)
     t65 = _F_INV[5] @ _rz(-q6)  # (n, 2, 2, 4, 4)
@@ -120,10 +121,10 @@ def ur5_ik_all(t06: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     px, py = t14[..., 0, 3], t14[..., 1, 3]
     c3 = (px**2 + py**2 - a2**2 - a3**2) / (2 * a2 * a3)
     reach3 = np.abs(c3) <= 1 + _UNREACHABLE_TOL
-    a3ang = np.arccos(np.clip(c3, -1.0, 1.0))
+    a3ang = fpmath.arccos(np.clip(c3, -1.0, 1.0))
     q3 = np.stack([a3ang, -a3ang], axis=3)  # (n, 2, 2, 2 elbow)
-    q234 = np.arctan2(t14[..., 1, 0], t14[..., 0, 0])[..., None]
-    q2 = np.arctan2(py, px)[..., None] - np.arctan2(a3 * np.sin(q3), a2 + a3 * np.cos(q3))
+    q234 = fpmath.arctan2(t14[..., 1, 0], t14[..., 0, 0])[..., None]
+    q2 = fpmath.arctan2(py, px)[..., None] - fpmath.arctan2(a3 * np.sin(q3), a2 + a3 * np.cos(q3))
     q4 = q234 - q2 - q3
     shape = (n, 2, 2, 2)
     q = np.stack(
@@ -265,8 +266,8 @@ class ArmKinematics:
             raise SimulationError(
                 f"inverse kinematics: the TCP pose {np.round(pos[i], 4).tolist()} m is out of the arm's reach"
             )
-        q3 = np.sign(np.sin(q0[2]) or 1.0) * np.arccos(np.clip(c3, -1.0, 1.0))
-        q2 = np.arctan2(py, px) - np.arctan2(a3 * np.sin(q3), a2 + a3 * np.cos(q3))
+        q3 = np.sign(np.sin(q0[2]) or 1.0) * fpmath.arccos(np.clip(c3, -1.0, 1.0))
+        q2 = fpmath.arctan2(py, px) - fpmath.arctan2(a3 * np.sin(q3), a2 + a3 * np.cos(q3))
         q = np.repeat(q0[None], len(pos), axis=0)
         q[:, 1], q[:, 2], q[:, 3] = q2, q3, q234 - q2 - q3
         q[:, 1:4] = wrap_to(q[:, 1:4], q0[1:4])

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from bayesgrasp.core import fpmath
 from bayesgrasp.core.errors import InputError
 from bayesgrasp.sim.gripper import contact_body_name
 
@@ -182,7 +183,7 @@ def taxel_forces(force_n: np.ndarray, s_m: np.ndarray, cfg: TactileConfig) -> np
     force_n, s_m = np.asarray(force_n, dtype=float), np.asarray(s_m, dtype=float)
     if force_n.shape[-1] == 0:  # no contact slots at all: nothing pressed
         return np.zeros(force_n.shape[:-1] + (N_TAXELS,))
-    w = np.exp(-0.5 * ((s_m[..., None, :] - cfg.taxel_s_m[:, None]) / cfg.spread_sigma_m) ** 2)  # (..., 5, C)
+    w = fpmath.exp(-0.5 * ((s_m[..., None, :] - cfg.taxel_s_m[:, None]) / cfg.spread_sigma_m) ** 2)  # (..., 5, C)
     return np.einsum("...kc,...c->...k", w, force_n)
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from bayesgrasp.core import fpmath
 from bayesgrasp.core.errors import SimulationError
 from bayesgrasp.sim.kinematics import ArmKinematics
 from bayesgrasp.sim.ur5 import SPEED_LIMIT_RAD_S
@@ -22,8 +23,10 @@ def _n(duration_s: float, dt_s: float) -> int:
 def min_jerk(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Minimum-jerk phase s (n,) in (0, 1] and its rate ds/dtau for tau = 1/n ... 1."""
     tau = np.arange(1, n + 1) / n
-    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
-    ds = 30 * tau**2 - 60 * tau**3 + 30 * tau**4
+    # fpmath.power: NumPy's own ``**`` for exponents other than 2 is CPU-dependent (core/fpmath.py)
+    t3, t4, t5 = fpmath.power(tau, 3), fpmath.power(tau, 4), fpmath.power(tau, 5)
+    s = 10 * t3 - 15 * t4 + 6 * t5
+    ds = 30 * tau**2 - 60 * t3 + 30 * t4
     return s, ds
 
 

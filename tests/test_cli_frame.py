@@ -195,23 +195,57 @@ def _interrupt(proc: subprocess.Popen) -> tuple[int, str, str]:
     return proc.returncode, out, err
 
 
-def test_ctrl_c_in_datagen_keeps_the_shards_and_says_resume(tmp_path):
+CTRL_C_BOUND_S = 5.0
+"""The longest an interrupted multi-worker datagen may take to exit in the test [s]: a hang check
+(the workers used to finish their shard: 10.7 s); the measured figure (0.5 s) is in the README."""
+
+
+def test_ctrl_c_in_datagen_stops_the_workers_keeps_the_shards_and_resumes_to_the_same_file(tmp_path):
     args = ["datagen", "--objects", "screw", "--grasps-per-object", "24", "--grasps-per-scene", "2"]
     args += ["--scenes-per-shard", "1", "--workers", "2", "--no-progress", "--out", "d.h5"]
-    proc = _bayesgrasp(*args, cwd=tmp_path)  # 12 shards: the first is done long before the last
-    shards = tmp_path / "d.h5.shards"
+    (tmp_path / "run").mkdir()
+    proc = _bayesgrasp(*args, cwd=tmp_path / "run")  # 12 shards
+    shards = tmp_path / "run" / "d.h5.shards"
     _wait_for(lambda: shards.is_dir() and any(shards.glob("shard_*.h5")), proc, 300)
-    rc, _, err = _interrupt(proc)
-    assert rc == 130, err
+    # A known point, not a race: the whole process group is frozen once the first shard is on disk
+    # (this process and its worker, each mid-shard), the SIGINT is sent while it is stopped and
+    # taken the moment it continues.
+    os.killpg(proc.pid, signal.SIGSTOP)
+    try:
+        assert proc.poll() is None, "the run ended before it could be interrupted"
+        n_kept = len(list(shards.glob("shard_*.h5")))
+        assert n_kept < 12
+        os.killpg(proc.pid, signal.SIGINT)
+    finally:
+        os.killpg(proc.pid, signal.SIGCONT)
+    t0 = time.monotonic()
+    try:
+        _, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        raise
+    took_s = time.monotonic() - t0
+    assert proc.returncode == 130, err
+    assert took_s < CTRL_C_BOUND_S, f"Ctrl-C took {took_s:.1f} s to stop the run"
     assert "Traceback" not in err and err.count("\n") == 1, err
     assert err.startswith("bayesgrasp datagen: interrupted; ") and "kept in d.h5.shards" in err
     assert "run the same command with --resume" in err
-    assert not (tmp_path / "d.h5").exists()
+    assert not (tmp_path / "run" / "d.h5").exists()
+    time.sleep(0.5)
+    group = subprocess.run(["ps", "-o", "stat=,args=", "-g", str(proc.pid)], capture_output=True, text=True).stdout
+    alive = [line for line in group.splitlines() if line.strip() and not line.strip().startswith("Z")]
+    assert not alive, f"processes of the run outlived it: {alive}"  # (multiprocessing's tracker may be a zombie)
     done = subprocess.run(
-        [sys.executable, "-m", "bayesgrasp", *args, "--resume"], cwd=tmp_path, capture_output=True, text=True
+        [sys.executable, "-m", "bayesgrasp", *args, "--resume"], cwd=tmp_path / "run", capture_output=True, text=True
     )
     assert done.returncode == 0, done.stderr
-    assert (tmp_path / "d.h5").is_file() and not shards.exists()
+    assert (tmp_path / "run" / "d.h5").is_file() and not shards.exists()
+    (tmp_path / "whole").mkdir()
+    whole = subprocess.run(
+        [sys.executable, "-m", "bayesgrasp", *args], cwd=tmp_path / "whole", capture_output=True, text=True
+    )
+    assert whole.returncode == 0, whole.stderr
+    assert (tmp_path / "run" / "d.h5").read_bytes() == (tmp_path / "whole" / "d.h5").read_bytes()
 
 
 def test_ctrl_c_in_train_writes_nothing(tmp_path):

@@ -1,7 +1,12 @@
-"""Golden simulated trials (tests/golden/sim_cases.json): rerun each, compare bit for bit.
+"""Golden simulated trials (tests/golden/sim_cases.json): rerun each and compare.
 
-Tactile images and metric results must match exactly; the truth's floats (rotation, slide,
-creep, stored rounded to 4 decimals) within 0.01. A failure prints every case that changed,
+On the floating-point path the file was made on (``float_path_id``, see
+``bayesgrasp.core.provenance.float_path``) tactile images and metric results must match exactly;
+the truth's floats (rotation, slide, creep, stored rounded to 4 decimals) within 0.01. On another
+path (another CPU SIMD level, libc or library version) the robust cases must keep their class,
+fall row, validity and truth class, with score, counts and truth floats within the tolerances
+their margin runs gave (``make_sim_cases.margins``); the borderline cases are named, not compared.
+A failure prints every case that changed,
 with the expected and the new tactile image side by side (changed counts marked ``*``), and
 the metric and truth fields that moved. If the change
 is intended, regenerate the file (the command is in tests/golden/make_sim_cases.py) and
@@ -58,6 +63,7 @@ def _image_diff(want: list[list[int]], got: list[list[int]]) -> str:
 
 
 def _case_diff(want: dict, got: dict) -> list[str]:
+    """What moved, bit for bit (the golden file's float path)."""
     out = []
     if want["tactile_counts"] != got["tactile_counts"]:
         out.append("  tactile image differs:\n" + _image_diff(want["tactile_counts"], got["tactile_counts"]))
@@ -79,37 +85,108 @@ def _case_diff(want: dict, got: dict) -> list[str]:
     return out
 
 
-def _truth_close(a, b) -> bool:
-    """Truth fields: booleans, ints and names exactly; floats (stored rounded to 4 decimals:
-    deg, mm, mm/s) within TRUTH_TOL, since a last-bit change can flip the 4th decimal."""
-    if isinstance(a, list):
-        return isinstance(b, list) and len(a) == len(b) and all(_truth_close(x, y) for x, y in zip(a, b))
-    if isinstance(a, float) and isinstance(b, float):
-        return abs(a - b) <= TRUTH_TOL
-    return a == b and type(a) is type(b)
+def _robust_diff(want: dict, got: dict) -> list[str]:
+    """What moved beyond a robust case's margin tolerances (another float path)."""
+    m = want["margin"]
+    out = []
+    counts_a, counts_b = want["tactile_counts"], got["tactile_counts"]
+    worst = max(abs(x - y) for ra, rb in zip(counts_a, counts_b) for x, y in zip(ra, rb))
+    if worst > m["count_tol"]:
+        out.append(
+            f"  tactile image differs by up to {worst} counts (tolerance {m['count_tol']}):\n"
+            + _image_diff(counts_a, counts_b)
+        )
+    for key in ("class", "fall_row"):
+        if want["expected"][key] != got["expected"][key]:
+            out.append(f"  {key}: expected {want['expected'][key]!r}, got {got['expected'][key]!r}")
+    d = abs(want["expected"]["score"] - got["expected"]["score"])
+    if d > m["score_tol"]:
+        out.append(
+            f"  score: expected {want['expected']['score']:.4f}, got {got['expected']['score']:.4f} "
+            f"(tolerance {m['score_tol']:.4f})"
+        )
+    for key in ("valid", "truth_class"):
+        if want[key] != got[key]:
+            out.append(f"  {key}: expected {want[key]!r}, got {got[key]!r}")
+    for key, a in want["truth"].items():
+        if not _truth_close(a, got["truth"][key], m["truth_tol"]):
+            out.append(f"  truth.{key}: expected {a!r}, got {got['truth'][key]!r} (tolerance {m['truth_tol']:.3g})")
+    return out
 
 
-def test_simulated_trials_reproduce_their_golden_results(golden, rerun):
-    report = []
+def compare(golden: dict, rerun: dict, bit_for_bit: bool) -> tuple[list[str], list[str]]:
+    """(report lines of the cases that changed, names of the cases not compared)."""
+    report, skipped = [], []
     for want in golden["cases"]:
         got = rerun[want["name"]]
-        diff = _case_diff(want, got)
+        if bit_for_bit:
+            diff = _case_diff(want, got)
+        elif want["margin"]["robust"]:
+            diff = _robust_diff(want, got)
+        else:
+            skipped.append(want["name"])
+            continue
         if diff:
             g = want["grasp"]
             report.append(
                 f"{want['name']} ({want['object']} at {want['place_xyyaw']}, grasp u={g['u_px']} "
                 f"v={g['v_px']} angle={g['angle_deg']}, seed {want['seed']}):\n" + "\n".join(diff)
             )
-    if report:
-        import mujoco
+    return report, skipped
 
+
+def same_float_path(golden: dict) -> bool:
+    from bayesgrasp.core.provenance import float_path
+
+    return golden["float_path"]["float_path_id"] == float_path()["float_path_id"]
+
+
+def _truth_close(a, b, tol: float = TRUTH_TOL) -> bool:
+    """Truth fields: booleans, ints and names exactly; floats (stored rounded to 4 decimals:
+    deg, mm, mm/s) within ``tol``, since a last-bit change can flip the 4th decimal."""
+    if isinstance(a, list):
+        return isinstance(b, list) and len(a) == len(b) and all(_truth_close(x, y, tol) for x, y in zip(a, b))
+    if isinstance(a, float) and isinstance(b, float):
+        return abs(a - b) <= tol
+    return a == b and type(a) is type(b)
+
+
+def test_simulated_trials_reproduce_their_golden_results(golden, rerun):
+    import mujoco
+
+    from bayesgrasp.core.provenance import float_path
+
+    exact = same_float_path(golden)
+    report, skipped = compare(golden, rerun, bit_for_bit=exact)
+    where = golden["float_path"]
+    here = float_path()
+    how = (
+        "bit for bit (the same float path)"
+        if exact
+        else f"within the robust cases' margins (made on {where['simd_level']} {where['libc']}, numpy "
+        f"{where['numpy']}, MuJoCo {where['mujoco']}; this machine {here['simd_level']} {here['libc']}, numpy "
+        f"{here['numpy']}, MuJoCo {mujoco.__version__}; borderline cases not compared: {', '.join(skipped)})"
+    )
+    if report:
         pytest.fail(
-            f"{len(report)} of {len(golden['cases'])} golden simulated trials changed (file made with MuJoCo "
-            f"{golden['mujoco']} on {golden['machine']}; running {mujoco.__version__}).\n\n"
+            f"{len(report)} of {len(golden['cases'])} golden simulated trials changed, compared {how}.\n\n"
             + "\n\n".join(report)
             + f"\n\nIf the change is intended, regenerate: {REGENERATE}",
             pytrace=False,
         )
+
+
+def test_the_robust_comparison_passes_here_and_catches_a_real_change(golden, rerun):
+    """The comparison another machine makes: it passes on this machine's own results (their
+    differences are within the margins) and fails when the pads grip less (the objects' sliding
+    friction against the pads x 0.6): a physics change must not hide inside the tolerances."""
+    report, skipped = compare(golden, rerun, bit_for_bit=False)
+    assert not report, "\n".join(report)
+    robust = [c for c in golden["cases"] if c["margin"]["robust"]]
+    specs = [s for s in make_sim_cases.CASES if s[0] in {c["name"] for c in robust}]
+    slippery_pads = {c["name"]: c for c in make_sim_cases.run_cases(specs, friction_scale=0.6)}
+    changed, _ = compare({"cases": robust}, slippery_pads, bit_for_bit=False)
+    assert len(changed) >= 2, f"a 40 % loss of pad friction moved only {len(changed)} robust golden case(s)"
 
 
 def test_golden_file_matches_the_generator_and_covers_every_class(golden):
@@ -120,7 +197,14 @@ def test_golden_file_matches_the_generator_and_covers_every_class(golden):
         assert (c["grasp"]["u_px"], c["grasp"]["v_px"], c["grasp"]["angle_deg"]) == spec[3], c["name"]
         assert c["expected"]["class"] == c["intended_class"], c["name"]
     assert {c["expected"]["class"] for c in golden["cases"]} == {"failure", "falling", "slippery", "stable"}
-    assert 4 <= len(names) <= 8
+    # Another float path compares the robust cases only: they must cover the metric's decided
+    # classes (a fall in the default cell is an edge case by nature: every fall found so far is
+    # borderline, so falling is checked bit for bit only) and be most of the file.
+    robust = [c for c in golden["cases"] if c["margin"]["robust"]]
+    assert {c["expected"]["class"] for c in robust} >= {"failure", "slippery", "stable"}
+    assert len(robust) >= len(names) // 2, [c["name"] for c in robust]
+    assert "float_path_id" in golden["float_path"] and golden["float_path"]["mujoco"] == golden["mujoco"]
+    assert 4 <= len(names) <= 10
 
 
 def test_golden_file_was_made_with_the_default_configs(golden):
@@ -131,3 +215,20 @@ def test_golden_file_was_made_with_the_default_configs(golden):
     assert golden["cell_config"] == json.loads(json.dumps(CellConfig().to_dict())), (
         f"the default cell config changed since the golden file was made; regenerate: {REGENERATE}"
     )
+
+
+def test_the_robust_comparison_holds_on_numpys_own_kernels(golden, monkeypatch):
+    """Another float path this machine can take: the simulator's transcendental functions through
+    NumPy's own kernels (on an AVX-512 CPU, the SIMD ones ``core/fpmath`` avoids; they moved three
+    of the goldens there). The robust cases must stay within their margins."""
+    import numpy as np
+
+    from bayesgrasp.core import fpmath
+
+    for name in ("exp", "power", "arccos", "arcsin", "arctan", "arctan2"):
+        monkeypatch.setattr(fpmath, name, getattr(np, name))
+    robust = [c for c in golden["cases"] if c["margin"]["robust"]]
+    specs = [s for s in make_sim_cases.CASES if s[0] in {c["name"] for c in robust}]
+    rerun = {c["name"]: c for c in make_sim_cases.run_cases(specs)}
+    report, _ = compare({"cases": robust}, rerun, bit_for_bit=False)
+    assert not report, "\n".join(report)

@@ -72,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
 
     p = preset(args.preset)
     check_count("--seed", args.seed, 0, 2**63 - 1)
+    import bayesgrasp.learning  # noqa: F401 - every preset trains: without the learn extra, say so before any work
+
     with OutputFolders() as folders:
         out = check_dir(out_dir(args), "--out", folders)
         Pipeline(out, p, args.seed, args.force).run()

@@ -20,6 +20,11 @@ class UnknownNameError(InputError, KeyError):
         return str(self.args[0]) if self.args else ""
 
 
+class MissingExtraError(InputError, ModuleNotFoundError):
+    """A command or module needs an optional extra that is not installed (``pip install
+    'bayesgrasp[learn]'``, ``[ray]``): the command line says so in one line, exit status 2."""
+
+
 class SimulationError(BayesgraspError, RuntimeError):
     """The simulation went unstable or could not be set up."""
 

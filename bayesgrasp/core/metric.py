@@ -66,6 +66,7 @@ from typing import Any
 
 import numpy as np
 
+from bayesgrasp.core import fpmath
 from bayesgrasp.core.constants import CLASS_NAMES, FALLING_MAX_SCORE, STABLE_MIN_SCORE
 from bayesgrasp.core.constants import N_READS as N_ROWS
 from bayesgrasp.core.constants import TACTILE_IMAGE_SHAPE as IMAGE_SHAPE
@@ -277,7 +278,7 @@ def score_tactile(images: Any, config: MetricConfig = DEFAULT_CONFIG) -> MetricR
     slip_x = np.abs(space_kernel_response(a)).sum(axis=-1).sum(axis=-1)
 
     falling_score = FALLING_MAX_SCORE * fall_row / N_ROWS  # 0.5 * i / 5
-    slip_score = 0.5 * np.exp(-slip_x / config.slip_scale_counts) + 0.5
+    slip_score = 0.5 * fpmath.exp(-slip_x / config.slip_scale_counts) + 0.5
     score = np.where(failed, 0.0, np.where(fell, falling_score, slip_score))
     return MetricResult(
         score=score,
@@ -337,7 +338,7 @@ def score_tactile_twist(
         raise InputError(f"pad_channels must have shape {base.score.shape + (N_ROWS, 4)}, got {pc.shape}")
     tw = np.nan_to_num(pc[..., PAD_CHANNEL_TWIST], nan=0.0)
     x = base.slip_x + twist.twist_counts_per_nmm * np.abs(np.diff(tw, axis=-1)).sum(axis=-1)
-    slip_score = 0.5 * np.exp(-x / config.slip_scale_counts) + 0.5
+    slip_score = 0.5 * fpmath.exp(-x / config.slip_scale_counts) + 0.5
     score = np.where(base.failed, 0.0, np.where(base.fell, FALLING_MAX_SCORE * base.fall_row / N_ROWS, slip_score))
     return MetricResult(
         score=score,

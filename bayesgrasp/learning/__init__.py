@@ -6,9 +6,11 @@ It needs PyTorch, torchvision and OpenCV, which come with the ``learn`` extra
 
 import importlib.util as _util
 
+from bayesgrasp.core.errors import MissingExtraError as _MissingExtraError
+
 _MISSING = [m for m in ("torch", "torchvision", "cv2") if _util.find_spec(m) is None]
 if _MISSING:
-    raise ModuleNotFoundError(
+    raise _MissingExtraError(
         f"bayesgrasp.learning needs {', '.join(_MISSING)}, which come with the learning extra: "
         "pip install 'bayesgrasp[learn]'"
     )

@@ -8,9 +8,15 @@ Each case is one trial of the default cell (``CellConfig()``): one object placed
 ``place_xyyaw`` (x, y [m], yaw [rad]; no random placement), a grasp (u, v [px], angle [deg])
 in the scene's global image, and a trial seed. The file stores the tactile image the trial
 produced, its eq. 1 result (score, class, fall row, x), the simulator's truth and the truth
-class (``bayesgrasp/truth_class.py``). ``tests/test_golden_sim.py`` reruns every case and
-demands the same tactile image bit for bit (CPU MuJoCo is deterministic for one version and
-machine; the file records the MuJoCo version and machine it was made with).
+class (``bayesgrasp/core/truth_class.py``). ``tests/test_golden_sim.py`` reruns every case.
+On the floating-point path the file was made on (``float_path``: CPU SIMD level, FMA, libc,
+MuJoCo and NumPy versions; ``bayesgrasp.core.provenance.float_path``) it demands the same
+tactile image bit for bit. Elsewhere a last-bit difference can legitimately move a borderline
+trial (an edge fall, a pivot), so each case also stores its *margin* (``margins``): the case is
+rerun with the grasp nudged by 1e-6 and 1e-3 px (far below anything physical) and a case that no
+nudge moves in class, fall row, validity or truth class is *robust* and gets tolerances of three
+times the largest change seen (floors: score 0.01, 4 counts, 0.5 deg/mm). On another float path
+only the robust cases are compared, within those tolerances; the borderline ones are listed.
 
 Each case also names the metric class it is meant to show (``intended_class``); the script
 refuses to write if a trial no longer shows it (pass ``--force`` to write anyway, after
@@ -20,7 +26,7 @@ checking why), so a regenerated file is never a silent copy of changed behaviour
 from __future__ import annotations
 
 import json
-import platform
+import math
 import re
 import sys
 from pathlib import Path
@@ -99,17 +105,64 @@ CASES = [
         "tennis tube grasped 55 mm from its centre of mass towards its lid: pivots 24 deg about the grasp "
         "without sliding along the strip (truth slippery), so the strip reads it as stable: a known miss",
     ),
+    (
+        "flashlight_towards_tail",
+        "flashlight",
+        (0.5, 0.0, 0.0),
+        (199.5, 200.0, 0.0),
+        3,
+        "stable",
+        "flashlight grasped 40 mm from the image centre towards its tail: holds through every action "
+        "(a robust case: no margin nudge moves it)",
+    ),
+    (
+        "screw_off_centre_missed_slip",
+        "screw",
+        (0.5, 0.0, 0.0),
+        (199.5, 120.0, 0.0),
+        3,
+        "stable",
+        "screw grasped 24 mm off the image centre: turns a few degrees (truth slippery) while the strip "
+        "reads a steady load, stable by eq. 1 (a robust miss: no margin nudge moves it)",
+    ),
 ]
 
 HEADER = (
     "Golden simulated grasp trials (default cell) with their tactile images, eq. 1 results and "
     "truth. Made by '.venv/bin/python tests/golden/make_sim_cases.py tests/golden/sim_cases.json'; "
-    "checked by tests/test_golden_sim.py (tactile images must match bit for bit)."
+    "checked by tests/test_golden_sim.py: bit for bit on the float path recorded here (float_path), "
+    "elsewhere the robust cases (margin.robust) within their margin's tolerances."
 )
 
 
-def run_cases(cases=CASES) -> list[dict]:
-    """Run every case (grouped by object, one batch each); return the JSON entries."""
+NUDGES_PX = ((1e-6, 0.0), (-1e-6, 0.0), (0.0, 1e-6), (0.0, -1e-6))
+"""Grasp offsets (du, dv) [px] of the margin runs that set the tolerances: 1e-6 px is about 1e-9 m
+at the table, far below anything physical, so what it changes is what a last-bit difference in
+floating point can change (measured: on the AVX-512 path, before ``core/fpmath``, the yogurt and
+tennis cases moved by 0.010 and 0.046 in score and 4.6 and 4.0 deg; these nudges moved them by
+0.010 and 0.046, 4.8 and 4.0 deg)."""
+WIDE_NUDGES_PX = ((1e-3, 0.0), (-1e-3, 0.0), (0.0, 1e-3), (0.0, -1e-3))
+"""Larger offsets (about 1 um) that only decide robustness: a case one of them moves in class,
+fall row, validity or truth class is borderline."""
+
+SCORE_TOL_FLOOR = 0.01
+"""The smallest score tolerance a robust case gets on another floating-point path."""
+COUNT_TOL_FLOOR = 4
+"""The smallest tactile-count tolerance (per cell, raw counts) of a robust case elsewhere."""
+TRUTH_TOL_FLOOR = 0.5
+"""The smallest tolerance of a robust case's truth floats (deg, mm, mm/s) elsewhere."""
+MARGIN_FACTOR = 3.0
+"""A robust case's tolerance is this many times the largest change its margin runs showed."""
+
+
+def run_cases(cases=CASES, cell_config=None, friction_scale: float = 1.0, nudge_px=(0.0, 0.0)) -> list[dict]:
+    """Run every case (grouped by object, one batch each); return the JSON entries.
+
+    ``cell_config`` (default ``CellConfig()``), ``friction_scale`` (multiplies the objects'
+    sliding friction against the pads) and ``nudge_px`` (added to every grasp's u, v) are for the
+    margin runs and for the test that checks the golden test catches a real change."""
+    import dataclasses
+
     from bayesgrasp.core.metric import CLASS_NAMES, score_tactile
     from bayesgrasp.core.truth_class import truth_class_of
     from bayesgrasp.sim import Cell, CellConfig, Grasp
@@ -120,12 +173,17 @@ def run_cases(cases=CASES) -> list[dict]:
     for c in cases:
         by_obj.setdefault(c[1], []).append(c)
     for obj, group in by_obj.items():
-        cell = Cell([get_object(obj)], CellConfig())
+        model = get_object(obj)
+        if friction_scale != 1.0:
+            f = model.friction
+            model = dataclasses.replace(model, friction=(f[0] * friction_scale, f[1], f[2]))
+        cell = Cell([model], cell_config or CellConfig())
         scenes = {}
         for c in group:
             if c[2] not in scenes:
                 scenes[c[2]] = cell.new_scene(0, np.array([c[2]]))
-        recs = cell.run_trials([scenes[c[2]] for c in group], [Grasp(*c[3]) for c in group], [c[4] for c in group])
+        grasps = [Grasp(c[3][0] + nudge_px[0], c[3][1] + nudge_px[1], c[3][2]) for c in group]
+        recs = cell.run_trials([scenes[c[2]] for c in group], grasps, [c[4] for c in group])
         for c, rec in zip(group, recs):
             name, _, place, grasp, seed, intended, note = c
             m = score_tactile(rec.tactile_counts)
@@ -153,6 +211,73 @@ def run_cases(cases=CASES) -> list[dict]:
     return [out[c[0]] for c in cases]
 
 
+def _truth_floats(truth: dict) -> list[float | None]:
+    vals: list[float | None] = []
+    for v in truth.values():
+        for x in v if isinstance(v, list) else [v]:
+            if isinstance(x, float) or x is None:
+                vals.append(x)
+    return vals
+
+
+def _truth_spread(a: dict, b: dict) -> float:
+    """Largest difference of the truth floats of two runs of a case (inf where one is missing)."""
+    worst = 0.0
+    for x, y in zip(_truth_floats(a), _truth_floats(b)):
+        if (x is None) != (y is None):
+            return math.inf
+        if x is not None and not (math.isnan(x) and math.isnan(y)):
+            worst = max(worst, abs(x - y))
+    return worst
+
+
+def margins(base: list[dict], cases=CASES) -> list[dict]:
+    """Each case's margin against a last-bit change: rerun it with the grasp nudged by each of
+    ``NUDGES_PX`` and ``WIDE_NUDGES_PX`` and measure what moves. A case is *robust* when no nudge
+    changes its validity, class, fall row or truth class; it then gets tolerances (score, counts,
+    truth floats) of ``MARGIN_FACTOR`` times the largest change the ``NUDGES_PX`` runs showed, at
+    least the floors. Borderline cases (a
+    nudge flips something) are compared bit for bit on the golden file's floating-point path only."""
+    runs = [run_cases(cases, nudge_px=d) for d in NUDGES_PX]
+    wide = [run_cases(cases, nudge_px=d) for d in WIDE_NUDGES_PX]
+    out = []
+    for i, want in enumerate(base):
+        moved, d_score, d_count, d_truth = [], 0.0, 0, 0.0
+        for got in [r[i] for r in wide]:
+            moved += [k for k in ("class", "fall_row") if got["expected"][k] != want["expected"][k]]
+            moved += [k for k in ("valid", "truth_class") if got[k] != want[k]]
+        for run in runs:
+            got = run[i]
+            for key in ("class", "fall_row"):
+                if got["expected"][key] != want["expected"][key]:
+                    moved.append(key)
+            for key in ("valid", "truth_class"):
+                if got[key] != want[key]:
+                    moved.append(key)
+            d_score = max(d_score, abs(got["expected"]["score"] - want["expected"]["score"]))
+            d_count = max(
+                d_count,
+                int(np.abs(np.array(got["tactile_counts"]) - np.array(want["tactile_counts"])).max()),
+            )
+            d_truth = max(d_truth, _truth_spread(got["truth"], want["truth"]))
+        robust = not moved and math.isfinite(d_truth)
+        out.append(
+            {
+                "nudges_px": [list(d) for d in NUDGES_PX],
+                "wide_nudges_px": [list(d) for d in WIDE_NUDGES_PX],
+                "moved": sorted(set(moved)),
+                "max_score_change": d_score,
+                "max_count_change": d_count,
+                "max_truth_change": d_truth if math.isfinite(d_truth) else None,
+                "robust": robust,
+                "score_tol": max(SCORE_TOL_FLOOR, MARGIN_FACTOR * d_score) if robust else None,
+                "count_tol": max(COUNT_TOL_FLOOR, int(math.ceil(MARGIN_FACTOR * d_count))) if robust else None,
+                "truth_tol": max(TRUTH_TOL_FLOOR, MARGIN_FACTOR * d_truth) if robust else None,
+            }
+        )
+    return out
+
+
 def main(argv: list[str]) -> int:
     force = "--force" in argv
     args = [a for a in argv if a != "--force"]
@@ -174,10 +299,14 @@ def main(argv: list[str]) -> int:
         print("trials no longer show their intended class (or are invalid); not writing:", file=sys.stderr)
         print("\n".join(wrong), file=sys.stderr)
         return 1
+    from bayesgrasp.core.provenance import float_path
+
+    for c, margin in zip(cases, margins(cases)):
+        c["margin"] = margin
     doc = {
         "about": HEADER,
         "mujoco": mujoco.__version__,
-        "machine": f"{platform.system()} {platform.machine()}",
+        "float_path": float_path(),
         "metric_config": DEFAULT_CONFIG.to_dict(),
         "cell_config": CellConfig().to_dict(),
         "cases": cases,
