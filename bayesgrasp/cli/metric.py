@@ -1,4 +1,5 @@
-"""``bayesgrasp metric INPUT [--json]``: score tactile images with eq. 1 (bayesgrasp.core.metric)."""
+"""``bayesgrasp metric INPUT [--json] [--record F | --expect F]``: score tactile images with eq. 1
+(bayesgrasp.core.metric), and record or check expectations of them (bayesgrasp.core.expectations)."""
 
 from __future__ import annotations
 
@@ -45,19 +46,56 @@ input formats (by file suffix):
                 index, score, class (name), class_id (0..3), fall_row (1..4, 0 = no
                 fall), slip_x (counts), fell (bool), failed (bool)
 
-exit status: 0 scored; 2 bad input (missing file, unknown suffix, unreadable or
-malformed file, wrong shape, NaN/inf, negative or >1023 counts, unknown schema_version).
+eq. 1's thresholds (--failure-total-counts, --fall-fraction, --slip-scale-counts,
+--stable-min-score, --max-count) override the input's own config for this run.
+
+regression checks (a lab's CI; README, "Regression-testing metric behaviour"):
+  --record F.json   write, per image, its tactile image, class, score, fall row and slip x,
+                    with the metric config, the package versions and the float path
+  --expect F.json   score INPUT and compare: exit 0 when every class matches and every
+                    score is within --score-tol (default 1e-6), 1 otherwise, printing each
+                    image that moved (index, old and new class and score, both tactile
+                    images with the changed counts marked *) and a one-line summary.
+                    The input's config must be the recorded one (else exit 2, naming the
+                    fields); a threshold option given on the command line is a change under
+                    test, scored and reported.
+
+exit status: 0 scored (and, with --expect, nothing moved); 1 --expect found images that
+moved; 2 bad input (missing file, unknown suffix, unreadable or malformed file, wrong shape,
+NaN/inf, negative or >1023 counts, unknown schema_version, a bad threshold; with --expect a
+missing or malformed expectations file, another image count, another metric config).
 
 examples:
   bayesgrasp metric images.npy
-  bayesgrasp metric vpt_dataset.h5 --json"""
+  bayesgrasp metric vpt_dataset.h5 --json
+  bayesgrasp metric vpt_dataset.h5 --record tests/metric_expected.json
+  bayesgrasp metric vpt_dataset.h5 --expect tests/metric_expected.json
+  bayesgrasp metric vpt_dataset.h5 --expect tests/metric_expected.json --stable-min-score 0.9"""
 
 
 def configure(p: argparse.ArgumentParser) -> None:
     """Add the ``metric`` options to its parser."""
     p.add_argument("input", metavar="INPUT", help="tactile images: .json, .npy, .h5 or .hdf5 file")
     p.add_argument("--json", action="store_true", help="print one JSON object (keys below)")
+    check = p.add_argument_group("regression checks").add_mutually_exclusive_group()
+    check.add_argument("--record", metavar="F.json", help="write the images' expectations to F.json")
+    check.add_argument("--expect", metavar="F.json", help="check the images against F.json (exit 1 if any moved)")
+    p.add_argument(
+        "--score-tol",
+        type=float,
+        default=None,
+        metavar="T",
+        help="--expect: largest score change allowed (default: 1e-6)",
+    )
+    _metric_options().add_to(p, title="eq. 1 thresholds (override the input's config)")
     p.set_defaults(func=run)
+
+
+def _metric_options():
+    from bayesgrasp.core.metric import MetricConfig
+    from bayesgrasp.core.options import ConfigOptions
+
+    return ConfigOptions(MetricConfig)
 
 
 def load_images(path: Path) -> tuple[np.ndarray, str]:
@@ -188,14 +226,23 @@ def format_table(rows: list[dict], counts: dict) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Score the images of ``args.input``; everything is read and checked before printing."""
+    from bayesgrasp.core import expectations
+    from bayesgrasp.core.outputs import atomic_write_text, check_file
+
     path = Path(args.input)
+    record = check_file(args.record, "--record", (".json",)) if args.record else None
+    if args.score_tol is not None and not args.expect:
+        raise InputError("--score-tol is a tolerance of --expect; give --expect F.json too")
+    expected = expectations.load_expectations(args.expect, "metric") if args.expect else None
     index = None
     if path.is_file() and FORMATS.get(path.suffix.lower()) == "hdf5":
         images, index = load_hdf5_rows(path)
         fmt = "hdf5"
     else:
         images, fmt = load_images(path)
-    config = input_config(path, fmt)
+    options = _metric_options()
+    own = input_config(path, fmt)
+    config = options.build(args, base=own)
     images = np.asarray(images)
     if images.ndim not in (2, 3):
         raise InputError(f"{str(path)!r}: tactile images must have shape (5, 5) or (N, 5, 5), got shape {images.shape}")
@@ -203,6 +250,8 @@ def run(args: argparse.Namespace) -> int:
         rows, counts = _result_rows(images, config, index)
     except InputError as exc:
         raise InputError(f"{str(path)!r}: {exc}") from None
+    if expected is not None:
+        return _expect(args, path, images if images.ndim == 3 else images[None], config, own, options, expected)
     if args.json:
         doc = {
             "input": args.input,
@@ -215,4 +264,50 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(doc))
     else:
         print(format_table(rows, counts))
+    if record is not None:
+        doc = expectations.record_metric(images, config, source=args.input, index=index)
+        atomic_write_text(record, json.dumps(doc, indent=1) + "\n")
+        print(f"recorded the expectations of {doc['count']} image(s) in {record}", file=sys.stderr)
     return 0
+
+
+def _expect(args, path: Path, images: np.ndarray, config, own, options, expected: dict) -> int:
+    """--expect: exit 0 when nothing moved, 1 with the report otherwise; 2 (InputError) when the
+    input's own config is not the recorded one and no threshold was given on purpose."""
+    from bayesgrasp.core import expectations
+
+    if not options.given(args):
+        differ = expectations.config_difference(expected["metric_config"], own)
+        if differ:
+            raise InputError(
+                f"{str(path)!r} is scored with another metric config than {args.expect!r} recorded "
+                f"({'; '.join(differ)}): record again if the change is intended, or give the thresholds "
+                "to check the recorded grasps under them"
+            )
+    tol = expectations.DEFAULT_SCORE_TOL if args.score_tol is None else args.score_tol
+    result = expectations.check_metric(images, expected, score_tol=tol, config=config)
+    if args.json:
+        print(
+            json.dumps(
+                {
+                    "ok": result.ok,
+                    "count": result.count,
+                    "score_tol": result.score_tol,
+                    "config_changes": list(result.config_changes),
+                    "moved": [
+                        {
+                            "index": m.index,
+                            "old_class": m.old_class,
+                            "new_class": m.new_class,
+                            "old_score": m.old_score,
+                            "new_score": m.new_score,
+                        }
+                        for m in result.moved
+                    ],
+                    "summary": result.summary(),
+                }
+            )
+        )
+    else:
+        print(result.report())
+    return 0 if result.ok else 1

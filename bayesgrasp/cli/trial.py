@@ -34,9 +34,20 @@ EPILOG = """\
   valid, invalid_reason, seed, scene_seed, sim_time_s, wall_time_s, n_steps
   config          the full cell configuration used
 
-exit status: 0 ran (even if the grasp failed); 1 the simulation went unstable (invalid
-trial); 2 bad input (unknown object, pixel outside the image, non-finite angle, grip
-force outside 20-235 N, unwritable --video path).
+regression checks (pin a lab's cell; README, "Regression-testing metric behaviour"):
+  --record F.json   write the trial (object or mesh, grasp, seed, placement, grip force), its
+                    tactile image, eq. 1 score, class, fall row, slip x, validity and truth,
+                    with the cell and metric configs, the package versions and the float path
+  --expect F.json   run the same trial and compare: validity, class, fall row and the truth's
+                    flags exactly; score within --score-tol (0.01), each count within
+                    --count-tol (4), the truth's angles and distances within --truth-tol
+                    (0.5 deg / mm); exit 1 with the differences, 0 when it held. The trial's
+                    arguments must be the recorded ones (else exit 2, naming them).
+
+exit status: 0 ran (even if the grasp failed; with --expect: and the outcome held); 1 the
+simulation went unstable (invalid trial), or --expect found a difference; 2 bad input
+(unknown object, pixel outside the image, non-finite angle, grip force outside 20-235 N,
+unwritable --video path, a missing or malformed expectations file, other trial arguments).
 
 examples:
   bayesgrasp trial --object box --u 199.5 --v 149.5 --angle-deg 90
@@ -70,6 +81,16 @@ def configure(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--json", action="store_true", help="print one JSON object (keys below)")
     p.add_argument("--video", metavar="PATH", help="write an MP4 of the trial from the side camera")
+    check = p.add_argument_group("regression checks").add_mutually_exclusive_group()
+    check.add_argument("--record", metavar="F.json", help="write the trial's outcome to F.json")
+    check.add_argument("--expect", metavar="F.json", help="rerun the recorded trial and compare (exit 1 if it moved)")
+    p.add_argument(
+        "--score-tol", type=float, default=None, metavar="T", help="--expect: score tolerance (default 0.01)"
+    )
+    p.add_argument("--count-tol", type=int, default=None, metavar="N", help="--expect: counts tolerance (default 4)")
+    p.add_argument(
+        "--truth-tol", type=float, default=None, metavar="T", help="--expect: truth tolerance [deg, mm] (default 0.5)"
+    )
     p.set_defaults(func=run)
 
 
@@ -89,9 +110,10 @@ def check_place(place: list[float], scene_cfg) -> np.ndarray:
 
 
 def run(args: argparse.Namespace) -> int:
+    from bayesgrasp.core import expectations
     from bayesgrasp.core.errors import check_count
     from bayesgrasp.core.metric import score_tactile
-    from bayesgrasp.core.outputs import check_file
+    from bayesgrasp.core.outputs import atomic_write_text, check_file
     from bayesgrasp.sim import Cell, CellConfig, Grasp
 
     cfg = CellConfig()
@@ -101,6 +123,15 @@ def run(args: argparse.Namespace) -> int:
     cx, cy = cfg.scene.workspace_center_xy_m
     place = check_place(args.place, cfg.scene) if args.place else np.array([[cx, cy, 0.0]])
     video_path = check_file(args.video, "--video", (".mp4",)) if args.video else None
+    record_path = check_file(args.record, "--record", (".json",)) if args.record else None
+    tolerances = _tolerances(args)
+    expected = expectations.load_expectations(args.expect, "trial") if args.expect else None
+    spec = _trial_spec(args)
+    if expected is not None and expected["trial"] != spec:
+        differ = [
+            f"{k} {expected['trial'].get(k)!r} -> {spec.get(k)!r}" for k in spec if expected["trial"].get(k) != spec[k]
+        ]
+        raise InputError(f"{args.expect!r} recorded another trial ({'; '.join(differ)}): give the recorded arguments")
     obj = resolve_object(args)
     cell = Cell([obj], cfg)
     scene = cell.new_scene(args.seed, place)
@@ -120,10 +151,63 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(out))
     else:
         _print_human(obj.name, record, metric, video_path)
+    result = {
+        "tactile_counts": record.tactile_counts.astype(int).tolist(),
+        "class": str(res.class_name),
+        "score": float(res.score),
+        "fall_row": int(res.fall_row),
+        "slip_x": float(res.slip_x),
+        "valid": bool(record.valid),
+        "truth": record.truth.to_dict(),
+    }
+    if record_path is not None:
+        doc = expectations.record_trial(spec, result, cell_config=json.loads(cfg.to_json()))
+        atomic_write_text(record_path, json.dumps(doc, indent=1) + "\n")
+        print(f"recorded the trial's outcome in {record_path}", file=sys.stderr)
     if not record.valid:
         print(f"bayesgrasp trial: invalid trial: {record.invalid_reason}", file=sys.stderr)
-        return 1
-    return 0
+    if expected is not None:
+        check = expectations.check_trial(result, expected, *tolerances)
+        print(check.report(), file=sys.stderr)
+        return 0 if check.ok else 1
+    return 0 if record.valid else 1
+
+
+def _tolerances(args: argparse.Namespace) -> tuple[float, int, float]:
+    """(score, counts, truth) tolerances of --expect; InputError for a negative or non-finite one."""
+    from bayesgrasp.core import expectations
+
+    given = {"--score-tol": args.score_tol, "--count-tol": args.count_tol, "--truth-tol": args.truth_tol}
+    if not args.expect and any(v is not None for v in given.values()):
+        raise InputError(
+            f"{next(k for k, v in given.items() if v is not None)} is a tolerance of --expect; give --expect F.json too"
+        )
+    for flag, value in given.items():
+        if value is not None and not (np.isfinite(value) and value >= 0):
+            raise InputError(f"{flag} must be a number >= 0, got {value!r}")
+    return (
+        expectations.TRIAL_SCORE_TOL if args.score_tol is None else args.score_tol,
+        expectations.TRIAL_COUNT_TOL if args.count_tol is None else args.count_tol,
+        expectations.TRIAL_TRUTH_TOL if args.truth_tol is None else args.truth_tol,
+    )
+
+
+def _trial_spec(args: argparse.Namespace) -> dict:
+    """What the trial is (what --expect must repeat): JSON-ready."""
+    return {
+        "object": args.object if not args.mesh else None,
+        "mesh": Path(args.mesh).name if args.mesh else None,
+        "mass_g": args.mass_g,
+        "scale": getattr(args, "scale", None),
+        "u_px": args.u,
+        "v_px": args.v,
+        "angle_deg": args.angle_deg,
+        "seed": args.seed,
+        "place": list(args.place) if args.place else None,
+        # as given on the command line (None: the cell's default, recorded in cell_config), so a
+        # changed default is an outcome that moved, not another trial
+        "grip_force_n": _gripper_options().given(args).get("grip_force_n"),
+    }
 
 
 def _write_video(path: Path, frames: list[np.ndarray]) -> None:

@@ -71,6 +71,7 @@ from bayesgrasp.core.constants import CLASS_NAMES, FALLING_MAX_SCORE, STABLE_MIN
 from bayesgrasp.core.constants import N_READS as N_ROWS
 from bayesgrasp.core.constants import TACTILE_IMAGE_SHAPE as IMAGE_SHAPE
 from bayesgrasp.core.errors import InputError, check_positive, check_range
+from bayesgrasp.core.options import option
 
 TIME_KERNEL = ((1.0,), (-1.0,))  # 2 x 1 along time: earlier minus later (positive = drop)
 SPACE_KERNEL = ((1.0, -1.0), (-1.0, 1.0))  # 2 x 2: change of the spatial gradient in time
@@ -103,11 +104,11 @@ class MetricConfig:
         max_count: largest allowed reading [counts]. Default 1023 (10-bit).
     """
 
-    failure_total_counts: float = 10.0
-    fall_fraction: float = 0.3
-    slip_scale_counts: float = 1000.0
-    stable_min_score: float = STABLE_MIN_SCORE
-    max_count: float = 1023.0
+    failure_total_counts: float = option(10.0, "failed if the row-0 total (5 taxels) is below this [counts]")
+    fall_fraction: float = option(0.3, "fall if a later row's total is below this fraction of row 0's, in (0, 1)")
+    slip_scale_counts: float = option(1000.0, "the 1000 of eq. 1: x is divided by it [counts]")
+    stable_min_score: float = option(STABLE_MIN_SCORE, "scores above this are stable, in [0.5, 1)")
+    max_count: float = option(1023.0, "largest allowed reading [counts]")
 
     def __post_init__(self) -> None:
         checks = {
