@@ -200,6 +200,8 @@ class DatagenConfig:
     ``metric_config_json``, so ``bayesgrasp.datagen.reader.rescore`` rebuilds the labels).
     randomize: domain randomisation (``sim.randomize.RandomizationConfig``), one draw per
     scene from the scene's seed sequence, or None (the default): the nominal cell.
+    world: the name of the world (``sim/worlds.py``) the cell and the sampling came from
+    (``DatagenConfig.in_world``); recorded, and written as the file's ``world`` attribute.
     """
 
     objects: tuple[str, ...] = option(
@@ -221,6 +223,7 @@ class DatagenConfig:
     meshes: tuple[MeshSpec, ...] = ()
     metric: MetricConfig = field(default_factory=MetricConfig)
     randomize: RandomizationConfig | None = None
+    world: str = "text"
 
     def __post_init__(self) -> None:
         from bayesgrasp.sim.objects.registry import object_names, object_set_of
@@ -317,6 +320,15 @@ class DatagenConfig:
         return math.ceil(self.n_scenes / self.scenes_per_shard)
 
     # -------------------------------------------------------------- serialisation
+    @classmethod
+    def in_world(cls, world: str, **fields) -> DatagenConfig:
+        """The config of ``fields`` in the named world: its cell and its grasp sampler."""
+        from bayesgrasp.sim.worlds import get_world
+
+        w = get_world(world)
+        sampling = fields.pop("sampling", SamplingConfig())
+        return cls(cell=w.cell, sampling=dataclasses.replace(sampling, scheme=w.sampler), world=w.name, **fields)
+
     def to_dict(self) -> dict:
         """JSON-ready map (lists, not tuples): equal to ``json.loads(to_json())``."""
         return json.loads(json.dumps(self._fields()))
@@ -338,6 +350,8 @@ class DatagenConfig:
             out["meshes"] = [m.to_dict() for m in self.meshes]
         if self.randomize is not None:  # likewise
             out["randomize"] = self.randomize.to_dict()
+        if self.world != "text":  # likewise
+            out["world"] = self.world
         return out
 
     def to_json(self) -> str:

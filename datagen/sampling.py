@@ -36,6 +36,9 @@ import numpy as np
 from bayesgrasp.core import fpmath
 from bayesgrasp.core.errors import InputError
 
+SCHEMES = ("text", "authors")
+"""The grasp samplers (``SamplingConfig.scheme``); a world names one (``sim/worlds.py``)."""
+
 
 @dataclass(frozen=True)
 class SamplingConfig:
@@ -44,7 +47,10 @@ class SamplingConfig:
     p_around: probability of the "around" position mode. around_margin_px: growth of the
     object's oriented box in that mode [px]. lateral_sigma_frac: sigma of the "on" mode's
     offset across the object, as a fraction of its half-width. p_uniform_angle: probability
-    of a uniform angle. angle_sigma_deg: spread of the "across" angle [deg].
+    of a uniform angle. angle_sigma_deg: spread of the "across" angle [deg]. scheme: "text"
+    (the distribution above, ``sample_grasps``) or "authors" (``sample_authors_grasps``: the
+    authors' dataset sampler; the fields above are then unused). window_px: the authors'
+    window around the drawn pixel whose principal axis sets the angle [px].
     """
 
     p_around: float = 0.15
@@ -52,12 +58,18 @@ class SamplingConfig:
     lateral_sigma_frac: float = 0.35
     p_uniform_angle: float = 0.25
     angle_sigma_deg: float = 12.0
+    scheme: str = "text"
+    window_px: float = 40.0
 
     def __post_init__(self) -> None:
         for name in ("p_around", "p_uniform_angle"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0.0 <= v <= 1.0):
                 raise InputError(f"sampling {name} must be in [0, 1], got {v!r}")
+        if self.scheme not in SCHEMES:
+            raise InputError(f"sampling scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
+        if not (isinstance(self.window_px, (int, float)) and 3 <= self.window_px <= 400):
+            raise InputError(f"sampling window_px must be in [3, 400] px, got {self.window_px!r}")
         for name in ("around_margin_px", "lateral_sigma_frac", "angle_sigma_deg"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
@@ -134,6 +146,35 @@ def sample_grasps(
     out[:, 1] = np.clip(uv[:, 1], 0, height_px - 1)
     out[:, 2] = angle
     out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])  # float32 rounding of 179.99999
+    return out
+
+
+def sample_authors_grasps(
+    mask: np.ndarray, label: int, k: int, rng: np.random.Generator, window_px: float, width_px: int, height_px: int
+) -> np.ndarray:
+    """(k, 3) float32 grasps (u_px, v_px, angle_deg) as the authors' data collection drew them
+    (their ``tactile_prior.py``): a pixel uniform over the object's pixels ``mask == label``, the
+    fingers across the principal axis of the object's pixels in the ``window_px`` square around
+    it (their 40 px window; PCA of the pixel coordinates, the second moments their
+    ``theta_calculate`` uses). Their rule that redraws pixels within 50 px of the image border
+    never applies to our objects near the image centre and is left out."""
+    vs, us = np.nonzero(mask == label)
+    if len(us) < 3:
+        raise InputError(f"object {label - 1} is not visible in the scene image ({len(us)} pixels)")
+    half = window_px / 2.0
+    out = np.empty((k, 3), dtype=np.float32)
+    for i in range(k):
+        j = int(rng.integers(len(us)))
+        u, v = us[j], vs[j]
+        near = (np.abs(us - u) <= half) & (np.abs(vs - v) <= half)
+        pts = np.stack([us[near], vs[near]], axis=1).astype(np.float64)
+        if len(pts) >= 3:
+            _, vecs = np.linalg.eigh(np.cov((pts - pts.mean(axis=0)).T))
+            major = vecs[:, 1]
+        else:  # pragma: no cover - a window holds at least the pixel and its neighbours
+            major = np.array([1.0, 0.0])
+        out[i] = (min(u, width_px - 1), min(v, height_px - 1), angle_of(np.array([-major[1], major[0]])))
+    out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])
     return out
 
 

@@ -66,6 +66,7 @@ ROOT_ATTRS = (
     "seed",
     "package_versions_json",
     "float_path_json",
+    "world",
     "metric_config_json",
     "tactile_config_json",
     "image_width_px",

@@ -58,6 +58,7 @@ def _root_attrs(f, cfg: DatagenConfig, complete: bool) -> None:
     # The machine's floating-point path (CPU SIMD level, libc, ...): the same bits are promised on
     # the same path only (README, "What is deterministic where").
     f.attrs["float_path_json"] = json.dumps(float_path(), sort_keys=True)
+    f.attrs["world"] = cfg.world
     f.attrs["metric_config_json"] = json.dumps(cfg.metric.to_dict(), sort_keys=True)
     f.attrs["tactile_config_json"] = json.dumps(dataclasses.asdict(cfg.cell.tactile), sort_keys=True)
     f.attrs["image_width_px"] = np.int64(schema.IMAGE_WIDTH_PX)

@@ -19,7 +19,7 @@ from bayesgrasp.core.errors import InputError, SimulationError
 from bayesgrasp.datagen import schema
 from bayesgrasp.datagen.config import DatagenConfig
 from bayesgrasp.datagen.plan import SceneSpec, ShardSpec
-from bayesgrasp.datagen.sampling import object_frame, sample_grasps
+from bayesgrasp.datagen.sampling import object_frame, sample_authors_grasps, sample_grasps
 
 MAX_CACHED_CELLS = 16
 """Compiled cells a worker keeps (object combinations; least recently used dropped)."""
@@ -125,9 +125,20 @@ class ShardWorker:
             sample, recorded = self._sample(sc)
             with applied(cell, sample) if sample is not None else nullcontext():
                 scene, frame, attempts = self._settled_scene(cell, sc)
-                uva = sample_grasps(
-                    frame, sc.n_grasps, sc.grasp_rng(cfg.seed), cfg.sampling, cam.width_px, cam.height_px
-                )
+                if cfg.sampling.scheme == "authors":
+                    uva = sample_authors_grasps(
+                        scene.object_mask,
+                        1,
+                        sc.n_grasps,
+                        sc.grasp_rng(cfg.seed),
+                        cfg.sampling.window_px,
+                        cam.width_px,
+                        cam.height_px,
+                    )
+                else:
+                    uva = sample_grasps(
+                        frame, sc.n_grasps, sc.grasp_rng(cfg.seed), cfg.sampling, cam.width_px, cam.height_px
+                    )
                 seeds = sc.trial_seeds(cfg.seed)
                 recs = cell.run_trials(
                     [scene] * sc.n_grasps,

@@ -120,8 +120,19 @@ def _seed(seed: int, *key: int) -> int:
 class GraspEnv(dm_env.Environment):
     """The grasp cell as a one-step episodic ``dm_env.Environment``; see the module docstring."""
 
-    def __init__(self, config: GraspEnvConfig = GraspEnvConfig(), seed: int = 0) -> None:
+    def __init__(self, config: GraspEnvConfig | None = None, seed: int = 0, world: str | None = None) -> None:
+        """``config`` (default ``GraspEnvConfig()``), or ``world``: a named world's cell
+        (``sim/worlds.py``) with the default objects; giving both is refused."""
+        import dataclasses
+
         from bayesgrasp.sim.objects.registry import get_object
+        from bayesgrasp.sim.worlds import DEFAULT_WORLD, get_world
+
+        if config is not None and world is not None:
+            raise InputError("give GraspEnv a config or a world, not both (GraspEnvConfig(cell=get_world(name).cell))")
+        self.world = world or (DEFAULT_WORLD if config is None else "")
+        if config is None:
+            config = dataclasses.replace(GraspEnvConfig(), cell=get_world(self.world).cell)
 
         if not (isinstance(seed, (int, np.integer)) and not isinstance(seed, bool) and seed >= 0):
             raise InputError(f"seed must be an integer >= 0, got {seed!r}")

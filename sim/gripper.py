@@ -93,6 +93,9 @@ class GripperConfig:
       table); the object pairs take theirs from the object's material.
     tcp_offset_m: flange to TCP (centre of the pads) along z [m].
     mass_kg: whole gripper [kg] (2F-85: about 0.9 kg).
+    pad_friction_scale: factor on the sliding friction of every pad-object pair (the
+      material's rubber-on-surface coefficient), in [0.2, 2]: a world's knob for worn, dusty or
+      softer pads (``sim/worlds.py``); 1 keeps the materials' figures.
 
     The torsional friction of each element (``element_torsional_m``) is not a constant: it
     is (2/3) mu a, the maximal friction torque per newton of a circular patch of radius a
@@ -117,10 +120,12 @@ class GripperConfig:
     table_friction: float = 0.5
     tcp_offset_m: float = 0.145
     mass_kg: float = 0.9
+    pad_friction_scale: float = 1.0
 
     def __post_init__(self) -> None:
         check_range("grip_force_n", self.grip_force_n, *GRIP_FORCE_RANGE_N, unit="N")
         check_range("closing_speed_m_s", self.closing_speed_m_s, *CLOSING_SPEED_RANGE_M_S, unit="m/s")
+        check_range("pad_friction_scale", self.pad_friction_scale, 0.2, 2.0)
         if not (self.pad_length_m > 0 and self.pad_width_m > 0 and self.pad_thickness_m > 0):
             raise InputError("pad dimensions must be > 0 m")
         for name in ("pad_grid_pitch_m", "strip_width_m", "strip_pitch_m", "element_radius_m", "pad_margin_m"):

@@ -41,6 +41,23 @@ Two named configurations (``PROTOCOLS``):
   0.3 s settles (0.4 s after the close), lift in 1 s, hold 0.5 s (5474 steps).
 
 The four actions are the same in both, and so are the grasp pose and the reads.
+
+The authors' protocol (``ProtocolConfig.authors()``, ``actions="authors"``; the ``paper`` world
+of ``sim/worlds.py``), read from their published code (``tactile_prior/tactile_prior.py``,
+``ur5.py``): after the close, a ``movel`` lift at 0.3 m/s^2 and 0.3 m/s to a fixed lift pose
+(their 262 mm above the grasp height; ours 200 mm, ``ProtocolConfig.authors``), a 2 s wait (row 0); then ``movel`` strokes at a = 3 m/s^2, v = 1.8 m/s
+(their ``quick_acc``, ``quick_vel``) on the UR controller's trapezoidal profile: 200 mm up to the
+top (row 1), 276 mm down and up again (row 2), down again; then ``movej`` swings of wrist 2 at
+a = 5 rad/s^2, v = 3 rad/s to +40 deg from the top-down pose (their -50 deg from -90; row 3),
+to -46 deg (their -136) and back to +40 (row 4). Their code reads the strip as soon as the arm
+is within its tolerance of the target and sends the next move at once, so these segments have no
+settle. Three things of theirs are not copied: their ``movej`` to a fixed start configuration
+before the swings (it only rotates wrist 3 and moves the arm to another place of their cell; the
+swings start where the last stroke ends), their last swing back to -136 deg after the last read
+(it changes no label) and their fixed grasp height (z = 0.1416 m in their base frame, which the
+paper's text does not relate to the objects; ours keeps the contact at half the object's
+height). Peak speeds: strokes 0.91 m/s (a triangle: 276 mm at 3 m/s^2 never reaches 1.8 m/s),
+joints under 160 deg/s; swings 2.74 rad/s (157 deg/s).
 ``benchmarks/protocol_agreement.py`` runs both on the same grasps: see
 docs/design-notes/protocol.md for how far their labels agree, and why no faster protocol
 can agree with the full one better than the full one agrees with itself under a nanometre
@@ -68,13 +85,14 @@ import numpy as np
 from bayesgrasp.core.errors import InputError
 from bayesgrasp.sim.gripper import GRIP_TARGET_OVERSHOOT_M, STROKE_M, GripperConfig
 from bayesgrasp.sim.kinematics import ArmKinematics, top_down_rotation
-from bayesgrasp.sim.trajectory import cartesian_lines, check_speed, joint_move, joint_shake
+from bayesgrasp.sim.trajectory import cartesian_lines, check_speed, joint_move, joint_shake, joint_swing
 from bayesgrasp.sim.ur5 import JOINT_NAMES, SPEED_LIMIT_RAD_S
 
 ACTIONS = ("ee_move_1", "ee_move_2", "shake_1", "shake_2")
 PHASES = ("pregrasp", "descend", "close", "lift_move", "lift") + ACTIONS
 READS = ("lift",) + ACTIONS  # reads that become tactile rows 0..4
 STARTS = ("pregrasp", "home")
+ACTION_SCHEMES = ("text", "authors")
 
 
 @dataclass(frozen=True)
@@ -112,11 +130,42 @@ class ProtocolConfig:
     shake_amplitude_rad: tuple[float, float] = (0.15, 0.08)
     shake_frequency_hz: float = 2.0
     shake_cycles: int = 2
+    # The authors' actions (``actions="authors"``; module docstring, "The authors' protocol")
+    actions: str = "text"
+    lift_accel_m_s2: float = 0.0
+    lift_speed_m_s: float = 0.0
+    lift_xy_m: tuple[float, float] | None = None
+    stroke_up_m: float = 0.20
+    stroke_m: float = 0.276
+    stroke_accel_m_s2: float = 3.0
+    stroke_speed_m_s: float = 1.8
+    swing_joint: str = "wrist_2"
+    swing_deg: tuple[float, float] = (40.0, -46.0)
+    swing_accel_rad_s2: float = 5.0
+    swing_speed_rad_s: float = 3.0
 
     @classmethod
     def fast(cls) -> ProtocolConfig:
         """The default protocol (module docstring)."""
         return cls()
+
+    @classmethod
+    def authors(cls) -> ProtocolConfig:
+        """The authors' protocol as their code commands it (module docstring): a ``movel`` lift
+        (0.3 m/s^2, 0.3 m/s) to one place of the workspace (theirs: a fixed pose 0.35 m from their
+        base, 262 mm above their grasp height; ours (0.40, 0) m, 200 mm above the grasp), a 2 s
+        wait, the strokes and the wrist-2 swings, each read on arrival. The height is where our arm
+        can make the strokes: with their 262 mm the strokes' top (461 mm above the grasp) needs the
+        elbow's full 150 N m at the reversal (``benchmarks.protocol_torques``); at 200 mm the peak
+        is 63 N m, and the accelerations, speeds and tilts, which are what loads a grasp, are theirs."""
+        return cls(
+            actions="authors",
+            lift_height_m=0.20,
+            lift_accel_m_s2=0.3,
+            lift_speed_m_s=0.3,
+            lift_xy_m=(0.40, 0.0),
+            hold_s=2.0,
+        )
 
     @classmethod
     def full(cls) -> ProtocolConfig:
@@ -177,6 +226,27 @@ class ProtocolConfig:
                 raise InputError(f"shake joint {j!r} is not one of {JOINT_NAMES}")
         if self.shake_cycles < 1:
             raise InputError("shake_cycles must be >= 1")
+        if self.actions not in ACTION_SCHEMES:
+            raise InputError(f"ProtocolConfig.actions must be one of {ACTION_SCHEMES}, got {self.actions!r}")
+        if (self.lift_accel_m_s2 > 0) != (self.lift_speed_m_s > 0) or min(
+            self.lift_accel_m_s2, self.lift_speed_m_s
+        ) < 0:
+            raise InputError(
+                "ProtocolConfig.lift_accel_m_s2 and lift_speed_m_s must both be > 0 (a movel lift) or both 0 "
+                f"(a minimum-jerk lift in lift_s), got {self.lift_accel_m_s2}, {self.lift_speed_m_s}"
+            )
+        for name in ("stroke_up_m", "stroke_m", "stroke_accel_m_s2", "stroke_speed_m_s", "swing_accel_rad_s2"):
+            if not getattr(self, name) > 0:
+                raise InputError(f"ProtocolConfig.{name} must be > 0, got {getattr(self, name)}")
+        if not 0 < self.swing_speed_rad_s <= SPEED_LIMIT_RAD_S:
+            raise InputError(
+                f"ProtocolConfig.swing_speed_rad_s must be in (0, {SPEED_LIMIT_RAD_S:.4f}] (the UR5's 180 deg/s), "
+                f"got {self.swing_speed_rad_s}"
+            )
+        if self.swing_joint not in JOINT_NAMES:
+            raise InputError(f"swing joint {self.swing_joint!r} is not one of {JOINT_NAMES}")
+        if len(self.swing_deg) != 2 or self.swing_deg[0] == self.swing_deg[1]:
+            raise InputError(f"ProtocolConfig.swing_deg must be two different angles [deg], got {self.swing_deg}")
         for a in self.shake_amplitude_rad:
             _, qd = joint_shake(np.zeros(6), 0, a, self.shake_frequency_hz, self.shake_cycles, 1e-3)
             peak = float(np.max(np.abs(qd)))
@@ -195,7 +265,11 @@ class ProtocolConfig:
         return dataclasses.asdict(self)
 
 
-PROTOCOLS: dict[str, ProtocolConfig] = {"fast": ProtocolConfig.fast(), "full": ProtocolConfig.full()}
+PROTOCOLS: dict[str, ProtocolConfig] = {
+    "fast": ProtocolConfig.fast(),
+    "full": ProtocolConfig.full(),
+    "authors": ProtocolConfig.authors(),
+}
 """The named protocol configurations (module docstring)."""
 
 
@@ -347,13 +421,16 @@ def plan_trial(
     # a raised pregrasp (open fingers over an object) descends with the same peak acceleration
     descend_s = cfg.approach_s * max(1.0, (z_above - grasp[2]) / cfg.approach_height_m) ** cfg.approach_scaling
     lifted = grasp + np.array([0, 0, cfg.lift_height_m])
+    if cfg.lift_xy_m is not None:  # the authors' lift goes to one pose, wherever the grasp was
+        lifted = np.array([cfg.lift_xy_m[0], cfg.lift_xy_m[1], lifted[2]])
     moved = lifted + np.array([0, 0, cfg.ee_move_m])
+    lift_timing = (cfg.lift_accel_m_s2, cfg.lift_speed_m_s) if cfg.lift_accel_m_s2 > 0 else cfg.lift_s
     lines = cartesian_lines(
         kin,
         q_above,
         [above, grasp, lifted, moved, lifted],
         rot,
-        [descend_s, cfg.lift_s, cfg.ee_move_s, cfg.ee_move_s],
+        [descend_s, lift_timing, cfg.ee_move_s, cfg.ee_move_s],
         dt_s,
     )
     q, qd = lines[0]
@@ -385,16 +462,19 @@ def plan_trial(
     add("lift_move", q, qd, q_lift, settle, read="hold_start")
     n_hold = max(1, _samples(cfg.hold_s, dt_s))
     add("lift", np.repeat(q_lift[None], n_hold, 0), np.zeros((n_hold, 6)), q_lift, (0.0, 0.0), read="lift")
-    q, qd = lines[2]
-    q_moved = q[-1]
-    add("ee_move_1", q, qd, q_moved, settle, read="ee_move_1")
-    q, qd = lines[3]
-    q_back = q[-1]
-    add("ee_move_2", q, qd, q_back, settle, read="ee_move_2")
-    for name, joint, amp in zip(("shake_1", "shake_2"), cfg.shake_joints, cfg.shake_amplitude_rad):
-        j = JOINT_NAMES.index(joint)
-        q, qd = joint_shake(q_back, j, amp, cfg.shake_frequency_hz, cfg.shake_cycles, dt_s)
-        add(name, q, qd, q_back, settle, read=name)
+    if cfg.actions == "authors":
+        _authors_actions(add, kin, q_lift, lifted, rot, cfg, dt_s)
+    else:
+        q, qd = lines[2]
+        q_moved = q[-1]
+        add("ee_move_1", q, qd, q_moved, settle, read="ee_move_1")
+        q, qd = lines[3]
+        q_back = q[-1]
+        add("ee_move_2", q, qd, q_back, settle, read="ee_move_2")
+        for name, joint, amp in zip(("shake_1", "shake_2"), cfg.shake_joints, cfg.shake_amplitude_rad):
+            j = JOINT_NAMES.index(joint)
+            q, qd = joint_shake(q_back, j, amp, cfg.shake_frequency_hz, cfg.shake_cycles, dt_s)
+            add(name, q, qd, q_back, settle, read=name)
     return Plan(
         q_start=q_start,
         finger_start_m=max(0.0, (STROKE_M - width) / 2),
@@ -406,3 +486,35 @@ def plan_trial(
         segments=tuple(segs),
         dt_s=dt_s,
     )
+
+
+def _authors_actions(add, kin: ArmKinematics, q_lift: np.ndarray, lifted: np.ndarray, rot, cfg: ProtocolConfig, dt_s):
+    """The four actions as the authors' code commands them (module docstring), each segment
+    ending on arrival (no settle: their code reads the strip as soon as the arm is within its
+    tolerance of the target and sends the next move at once):
+
+    ee_move_1  ``movel`` up by ``stroke_up_m`` to the top;                        READ row 1
+    ee_move_2  down by ``stroke_m`` and up again;                                  READ row 2
+    shake_1    down by ``stroke_m``; ``movej`` of ``swing_joint`` to +swing_deg[0]; READ row 3
+    shake_2    to swing_deg[1] and back to swing_deg[0];                           READ row 4
+
+    (their last swing, back to swing_deg[1] after the last read, changes no label: not simulated)."""
+    top = lifted + np.array([0.0, 0.0, cfg.stroke_up_m])
+    bottom = top - np.array([0.0, 0.0, cfg.stroke_m])
+    prof = (cfg.stroke_accel_m_s2, cfg.stroke_speed_m_s)
+    up, down1, up2, down2 = cartesian_lines(kin, q_lift, [lifted, top, bottom, top, bottom], rot, [prof] * 4, dt_s)
+    arrive = (0.0, 0.0)
+    add("ee_move_1", up[0], up[1], up[0][-1], arrive, read="ee_move_1")
+    q, qd = np.vstack([down1[0], up2[0]]), np.vstack([down1[1], up2[1]])
+    add("ee_move_2", q, qd, q[-1], arrive, read="ee_move_2")
+    j = JOINT_NAMES.index(cfg.swing_joint)
+    q_bottom = down2[0][-1]
+    a, b = (q_bottom[j] + math.radians(d) for d in cfg.swing_deg)
+    acc, vel = cfg.swing_accel_rad_s2, cfg.swing_speed_rad_s
+    s1 = joint_swing(q_bottom, j, a, acc, vel, dt_s)
+    q, qd = np.vstack([down2[0], s1[0]]), np.vstack([down2[1], s1[1]])
+    add("shake_1", q, qd, q[-1], arrive, read="shake_1")
+    s2 = joint_swing(q[-1], j, b, acc, vel, dt_s)
+    s3 = joint_swing(s2[0][-1], j, a, acc, vel, dt_s)
+    q, qd = np.vstack([s2[0], s3[0]]), np.vstack([s2[1], s3[1]])
+    add("shake_2", q, qd, q[-1], arrive, read="shake_2")

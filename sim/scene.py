@@ -222,7 +222,11 @@ def _add_pad_pairs(
         targets = [("table", gripper.table_friction, float("inf"))]
         for i, obj in enumerate(objects):
             targets += [
-                (f"{OBJECT_PREFIX}{i}_col{j}", float(obj.friction[0]), _surface_radius_m(shape))
+                (
+                    f"{OBJECT_PREFIX}{i}_col{j}",
+                    float(obj.friction[0]) * gripper.pad_friction_scale,
+                    _surface_radius_m(shape),
+                )
                 for j, shape in enumerate(obj.collision)
             ]
         for j in range(n):

@@ -8,6 +8,8 @@ joint speed limit by :func:`check_speed`.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from bayesgrasp.core import fpmath
@@ -30,6 +32,54 @@ def min_jerk(n: int) -> tuple[np.ndarray, np.ndarray]:
     return s, ds
 
 
+def trapezoid(length: float, accel: float, speed: float, dt_s: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """The UR controller's profile for a move of ``length`` (m or rad, > 0) at acceleration
+    ``accel`` and speed ``speed`` (``movel``/``movej``'s a and v): constant acceleration, cruise,
+    constant deceleration (a triangle when the move is too short to reach ``speed``).
+
+    Returns (s (n,) phase in (0, 1] at t = dt ... T, ds/dt (n,) [1/s], T [s]); T is rounded up to
+    whole control periods and the profile stretched to it (acceleration at most ``accel``)."""
+    if not (length > 0 and accel > 0 and speed > 0):
+        raise ValueError(f"trapezoid needs length, accel, speed > 0, got {length}, {accel}, {speed}")
+    t_acc = speed / accel
+    if accel * t_acc * t_acc >= length:  # triangle: never reaches the cruise speed
+        t_acc = math.sqrt(length / accel)
+        total = 2 * t_acc
+    else:
+        total = 2 * t_acc + (length - accel * t_acc * t_acc) / speed
+    n = max(1, int(math.ceil(total / dt_s - 1e-9)))
+    scale = total / (n * dt_s)  # <= 1: the stretched profile is a little slower
+    t = np.arange(1, n + 1) * dt_s * scale
+    v_peak = accel * t_acc
+    pos = np.where(
+        t < t_acc,
+        0.5 * accel * t * t,
+        np.where(
+            t <= total - t_acc,
+            0.5 * accel * t_acc * t_acc + v_peak * (t - t_acc),
+            length - 0.5 * accel * (total - t) ** 2,
+        ),
+    )
+    vel = np.where(t < t_acc, accel * t, np.where(t <= total - t_acc, v_peak, accel * (total - t)))
+    pos[-1] = length
+    return pos / length, vel * scale / length, n * dt_s
+
+
+def joint_swing(
+    q0: np.ndarray, joint: int, target_rad: float, accel: float, speed: float, dt_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """One joint from q0[joint] to ``target_rad`` on the ``trapezoid`` profile (a ``movej`` of
+    one joint at a [rad/s^2], v [rad/s]); (q (n, 6), qd (n, 6))."""
+    q0 = np.asarray(q0, float)
+    delta = float(target_rad - q0[joint])
+    s, ds, _ = trapezoid(abs(delta), accel, speed, dt_s)
+    q = np.repeat(q0[None], len(s), 0)
+    qd = np.zeros_like(q)
+    q[:, joint] += s * delta
+    qd[:, joint] = ds * delta
+    return q, qd
+
+
 def hold(q: np.ndarray, duration_s: float, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Stay at q (6,) for ``duration_s``."""
     n = _n(duration_s, dt_s)
@@ -49,11 +99,13 @@ def cartesian_lines(
     q_start: np.ndarray,
     waypoints: list[np.ndarray],
     rot: np.ndarray,
-    durations_s: list[float],
+    durations_s: list[float | tuple[float, float]],
     dt_s: float,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
     """TCP along straight lines waypoints[0] -> waypoints[1] -> ... [m] with fixed orientation,
-    each with minimum-jerk timing over its duration; one (q, qd) per line.
+    each with minimum-jerk timing over its duration, or, where ``durations_s`` holds a pair
+    (accel [m/s^2], speed [m/s]), on the UR controller's ``trapezoid`` profile (``movel``); one
+    (q, qd) per line.
 
     ``q_start`` must be the configuration at waypoints[0]. Every sample of every line is solved
     in closed form in one vectorised call (vertical lines: ``ArmKinematics.ik_vertical``,
@@ -65,8 +117,11 @@ def cartesian_lines(
     """
     pts, sizes = [], []
     for p0, p1, dur in zip(waypoints[:-1], waypoints[1:], durations_s):
-        s, _ = min_jerk(_n(dur, dt_s))
         p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
+        if isinstance(dur, tuple):
+            s, _, _ = trapezoid(float(np.linalg.norm(p1 - p0)), dur[0], dur[1], dt_s)
+        else:
+            s, _ = min_jerk(_n(dur, dt_s))
         pts.append(p0[None] + s[:, None] * (p1 - p0)[None])
         sizes.append(len(s))
     pts = np.concatenate(pts)

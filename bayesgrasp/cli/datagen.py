@@ -8,6 +8,7 @@ import os
 import sys
 from pathlib import Path
 
+from bayesgrasp.cli.world_args import add_world_arg, world_name
 from bayesgrasp.core.errors import InputError
 
 DESCRIPTION = """\
@@ -73,6 +74,7 @@ def configure(p: argparse.ArgumentParser) -> None:
         "--out", required=True, metavar="PATH", help="output file, *.h5 or *.hdf5 (parent folders are created)"
     )
     data_opts.add_to(p, title="dataset (datagen.config.DatagenConfig)")
+    add_world_arg(p)
     g = p.add_argument_group("user meshes (datagen.config.MeshSpec; see below)")
     g.add_argument(
         "--mesh",
@@ -168,7 +170,12 @@ def run(args: argparse.Namespace) -> int:
     meshes = tuple(parse_meshes(args.mesh, args.mass_g, args.scale))
     extra = {} if args.cfg_datagenconfig_objects is not None else {"objects": ()}
     randomize = RandomizationConfig() if args.randomize else None
-    cfg = data_opts.build(args, meshes=meshes, randomize=randomize, **extra)
+    from bayesgrasp.datagen.config import DatagenConfig
+
+    world = world_name(args)
+    cfg = data_opts.build(
+        args, base=lambda **kw: DatagenConfig.in_world(world, **kw), meshes=meshes, randomize=randomize, **extra
+    )
     opts = run_opts.build(args, base=RunOptions(workers=_cpu_count()))
     with OutputFolders() as folders:
         out = check_file(args.out, "--out", SUFFIXES, folders)

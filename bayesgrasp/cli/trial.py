@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from bayesgrasp.cli.object_args import add_object_args, resolve_object
+from bayesgrasp.cli.world_args import add_world_arg, world_name
 from bayesgrasp.core.errors import InputError
 
 DESCRIPTION = """\
@@ -71,6 +72,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     g.add_argument("--angle-deg", type=float, required=True, metavar="A", help="finger-line angle [deg]")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="scene and trial seed (tactile noise), >= 0")
     _gripper_options().add_to(p, title="cell (sim.gripper.GripperConfig)")
+    add_world_arg(p)
     p.add_argument(
         "--place",
         type=float,
@@ -114,9 +116,10 @@ def run(args: argparse.Namespace) -> int:
     from bayesgrasp.core.errors import check_count
     from bayesgrasp.core.metric import score_tactile
     from bayesgrasp.core.outputs import atomic_write_text, check_file
-    from bayesgrasp.sim import Cell, CellConfig, Grasp
+    from bayesgrasp.sim import Cell, Grasp
+    from bayesgrasp.sim.worlds import get_world
 
-    cfg = CellConfig()
+    cfg = get_world(world_name(args)).cell
     cfg = dataclasses.replace(cfg, gripper=_gripper_options().build(args, base=cfg.gripper))
     check_count("--seed", args.seed, 0, 2**63 - 1)
     grasp = Grasp(args.u, args.v, args.angle_deg).validate(cfg.camera.width_px, cfg.camera.height_px)
@@ -147,7 +150,13 @@ def run(args: argparse.Namespace) -> int:
     if video_path:
         _write_video(video_path, frames)
     if args.json:
-        out = {"object": obj.name, **record.to_dict(), "metric": metric, "config": json.loads(cfg.to_json())}
+        out = {
+            "object": obj.name,
+            "world": world_name(args),
+            **record.to_dict(),
+            "metric": metric,
+            "config": json.loads(cfg.to_json()),
+        }
         print(json.dumps(out))
     else:
         _print_human(obj.name, record, metric, video_path)
@@ -207,6 +216,7 @@ def _trial_spec(args: argparse.Namespace) -> dict:
         # as given on the command line (None: the cell's default, recorded in cell_config), so a
         # changed default is an outcome that moved, not another trial
         "grip_force_n": _gripper_options().given(args).get("grip_force_n"),
+        "world": world_name(args),
     }
 
 
