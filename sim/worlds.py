@@ -17,8 +17,8 @@ for every object: nothing in it is per object.
   up, twice), then ``movej`` swings of wrist 2 by +40 and -46 deg about the top-down pose at
   5 rad/s^2 and 3 rad/s (twice), the strip read on arrival at the top and at +40 deg; and the
   authors' dataset sampler (a pixel uniform over the object's mask, the fingers across the
-  principal axis of the 40 x 40 px window around it). Grip and contact as in ``text`` until the
-  fitting of issue 21 sets them (docs/design-notes/worlds.md).
+  principal axis of the 40 x 40 px window around it). A 30 N grip (``PAPER_GRIP_FORCE_N``,
+  fitted to the published labels) and the materials' pad friction (docs/design-notes/worlds.md).
 - ``harsh``: ``paper`` with the pads' sliding friction scaled by 0.7 (worn or dusty pads): a
   world where held grasps slip more, for the question where prior tactile knowledge can pay.
 """
@@ -57,12 +57,20 @@ class World:
 DEFAULT_WORLD = "text"
 
 
+PAPER_GRIP_FORCE_N = 30.0
+"""The ``paper`` world's grip force per pad [N]: the authors' code closes through digital outputs
+and gives none; fitted (``benchmarks.fit_world``, 13 evaluations of 200-grasp known datasets over
+20-40 N x pad friction 0.9-1.4) to the published training labels: 30 N and the materials' own
+friction were the best (10.7 points mean difference; 20 N: 14.9, 40 N: 17.6)."""
+
+
 def _paper() -> World:
+    cell = CellConfig(protocol=ProtocolConfig.authors())
     return World(
         "paper",
-        "the authors' protocol (movel strokes 3 m/s^2, wrist-2 swings +40/-46 deg at 5 rad/s^2, reads on arrival) "
-        "and their grasp sampler",
-        CellConfig(protocol=ProtocolConfig.authors()),
+        "the authors' protocol (movel strokes 3 m/s^2, wrist-2 swings +40/-46 deg at 5 rad/s^2, reads on arrival), "
+        "their grasp sampler, 30 N grip (fitted)",
+        dataclasses.replace(cell, gripper=dataclasses.replace(cell.gripper, grip_force_n=PAPER_GRIP_FORCE_N)),
         "authors",
     )
 
