@@ -80,10 +80,14 @@ class CeilingConfig:
     set_name: str = option("known", "object set", flag="--set", choices=("known", "novel"))
     select: str = option("random", "the GRE window choice among the target's positive windows", metavar="MODE")
     seed: int = option(0, "master seed, >= 0", metavar="S")
+    world: str = option("text", "the simulated world (sim/worlds.py: text, paper, harsh)", metavar="NAME")
 
     def __post_init__(self) -> None:
         from bayesgrasp.policy import SELECT_MODES
+        from bayesgrasp.sim.worlds import WORLD_NAMES
 
+        if self.world not in WORLD_NAMES:
+            raise UnknownNameError(f"unknown world {self.world!r}; valid worlds: {', '.join(WORLD_NAMES)}")
         check_count("scenes", self.scenes, 1, 10_000, "each scene simulates 54 trials (about 5 s on 2 cores)")
         check_count("seed", self.seed, 0, 2**63 - 1)
         if self.select not in SELECT_MODES:
@@ -109,7 +113,7 @@ def simulate_bank(cfg: CeilingConfig, models: Path, progress: bool = True, nets:
 
     nets = nets or load_networks(models, ("gre", "scg"))
     bayes = TwoPhasePolicy(nets["gre"], nets["scg"], cfg.select)
-    cell = Cell(set_objects(cfg.set_name)[0], cell_config(Table1Config()))  # Table I's cell
+    cell = Cell(set_objects(cfg.set_name)[0], cell_config(Table1Config(world=cfg.world)))  # Table I's cell
     names = cell.object_names()
     root = domain_seed_sequence(CANDIDATE_CEILING, cfg.seed)
     bank = {k: [] for k in ("rgb", "depth", "object_mask", "target", "window", "candidates", "outcome", "random_pick")}

@@ -62,6 +62,8 @@ class Preset:
     workers: int = 2
     ceiling_scenes: int = 0
     """Scenes per object set of the in-window ceiling stage (0: skipped); 54 trials each."""
+    world: str = "text"
+    """The world (``sim/worlds.py``) of the dataset, the metric benchmark and Table I."""
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -269,7 +271,9 @@ class Pipeline:
             ("stage_outputs.json",),
             lambda f: self._metric(f, metric_cfg),
         )
-        t1_cfg = Table1Config(attempts_per_object=p.table1_attempts, oracle_samples=p.oracle_samples, seed=seed)
+        t1_cfg = Table1Config(
+            attempts_per_object=p.table1_attempts, oracle_samples=p.oracle_samples, seed=seed, world=p.world
+        )
         t1 = self._stage(
             "table1",
             {"config": t1_cfg.to_dict(), "select": "random"},
@@ -298,7 +302,8 @@ class Pipeline:
         from bayesgrasp.datagen.config import DatagenConfig
         from bayesgrasp.sim.objects.registry import object_names
 
-        return DatagenConfig(
+        return DatagenConfig.in_world(
+            self.p.world,
             objects=tuple(object_names("known")),
             grasps_per_object=self.p.grasps_per_object,
             grasps_per_scene=self.p.grasps_per_scene,
@@ -354,7 +359,7 @@ class Pipeline:
         from bayesgrasp.benchmarks import candidate_ceiling as cc
 
         for set_name in CEILING_SETS:
-            cfg = cc.CeilingConfig(scenes=self.p.ceiling_scenes, set_name=set_name, seed=self.seed)
+            cfg = cc.CeilingConfig(scenes=self.p.ceiling_scenes, set_name=set_name, seed=self.seed, world=self.p.world)
             (folder / set_name).mkdir()
             doc = cc.run(cfg, models, progress=False, bank_path=folder / set_name / "bank.npz")
             (folder / set_name / "candidate_ceiling.json").write_text(json.dumps(doc, indent=2, default=str))
@@ -462,7 +467,7 @@ def write_report(
     from bayesgrasp.core.paper import paper_table1
 
     paper = paper_table1()
-    lines = [f"# bayesgrasp reproduce: preset `{p.name}`, seed {seed}", ""]
+    lines = [f"# bayesgrasp reproduce: preset `{p.name}`, seed {seed}, world `{p.world}`", ""]
     lines += [
         "Every number is from this run; the paper's (Xue et al., real UR5 + TakkStrip) stands beside it.",
         f"Preset: `{json.dumps(p.to_dict())}`.",

@@ -213,7 +213,13 @@ class Table1Config:
         "grasps at it: the learned ones choose among the GRE windows that show it; --no-targeted lets them "
         "choose any window and attributes each attempt to the object it touched",
     )
-    grip_force_n: float = option(20.0, "grip force per pad [N], 20-235", metavar="F")
+    grip_force_n: float | None = option(None, "grip force per pad [N], 20-235 (default: the world's)", metavar="F")
+    world: str = option(
+        "text",
+        "the simulated world (sim/worlds.py: text, paper, harsh); with --models the default is the networks' "
+        "training world",
+        metavar="NAME",
+    )
     sleep: bool = option(
         True,
         "let the objects at rest sleep until touched (MuJoCo's sleeping islands, sim.scene.PhysicsConfig.sleep): "
@@ -244,7 +250,12 @@ class Table1Config:
         check_range("miss_radius_px", self.miss_radius_px, 0.0, 500.0, "px")
         check_count("max_scenes_per_set", self.max_scenes_per_set, 0, 100_000, "each scene settles five objects")
         check_count("seed", self.seed, 0, 2**63 - 1)
-        check_range("grip_force_n", self.grip_force_n, 20.0, 235.0, "N")
+        if self.grip_force_n is not None:
+            check_range("grip_force_n", self.grip_force_n, 20.0, 235.0, "N")
+        from bayesgrasp.sim.worlds import WORLD_NAMES
+
+        if self.world not in WORLD_NAMES:
+            raise InputError(f"world must be one of {', '.join(WORLD_NAMES)}, got {self.world!r}")
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -404,14 +415,15 @@ def set_objects(set_name: str, extra_novel: Sequence = ()) -> list[list]:
 
 
 def cell_config(config: Table1Config):
-    """The ``sim.CellConfig`` of a Table I run: the default cell with ``config``'s grip force and
-    sleeping islands."""
-    from bayesgrasp.sim import CellConfig
+    """The ``sim.CellConfig`` of a Table I run: the cell of ``config.world`` with ``config``'s grip
+    force (when given) and sleeping islands."""
+    from bayesgrasp.sim.worlds import get_world
 
-    base = CellConfig()
+    base = get_world(config.world).cell
+    grip = base.gripper.grip_force_n if config.grip_force_n is None else config.grip_force_n
     return dataclasses.replace(
         base,
-        gripper=dataclasses.replace(base.gripper, grip_force_n=config.grip_force_n),
+        gripper=dataclasses.replace(base.gripper, grip_force_n=grip),
         physics=dataclasses.replace(base.physics, sleep=config.sleep),
     )
 

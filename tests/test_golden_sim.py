@@ -30,6 +30,8 @@ TRUTH_TOL = 0.01  # [deg, mm, mm/s]: far below any threshold of the truth classe
 sys.path.insert(0, str(GOLDEN_DIR))
 import make_sim_cases  # noqa: E402
 
+from bayesgrasp.core.expectations import image_diff as _image_diff  # noqa: E402
+
 
 @pytest.fixture(scope="module")
 def golden() -> dict:
@@ -51,15 +53,6 @@ def rerun(golden) -> dict:
         for c in golden["cases"]
     ]
     return {c["name"]: c for c in make_sim_cases.run_cases(specs)}
-
-
-def _image_diff(want: list[list[int]], got: list[list[int]]) -> str:
-    lines = [f"    {'row':<4}{'expected':<32}got"]
-    for r, (a, b) in enumerate(zip(want, got)):
-        left = " ".join(f"{v:>5}" for v in a)
-        right = " ".join(f"{v:>5}{'*' if v != w else ' '}" for v, w in zip(b, a))
-        lines.append(f"    {r:<4}{left:<32}{right}")
-    return "\n".join(lines)
 
 
 def _case_diff(want: dict, got: dict) -> list[str]:

@@ -346,3 +346,38 @@ def test_help_does_not_load_torch(command):
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip().endswith("NO-TORCH") and "usage: bayesgrasp" in out
+
+
+def test_checkpoints_record_the_world_and_table1_runs_in_it(trained, data_file, tmp_path, capsys):
+    """A network remembers the world its data came from (the file's ``world`` attribute; ``text``
+    for files before worlds); ``table1 --models`` simulates in that world unless ``--world`` says
+    otherwise, and networks of two worlds are refused."""
+    import argparse
+    import shutil
+
+    import torch
+
+    from bayesgrasp.cli.table1 import _with_models_world, models_world
+    from bayesgrasp.core.errors import InputError
+    from bayesgrasp.learning.training import read_checkpoint
+
+    for kind in ("gre", "scg", "vision"):
+        assert read_checkpoint(trained[kind] / "model.pt")["world"] == "text"  # the synthetic file has none
+    models = tmp_path / "models"
+    for kind in ("gre", "scg", "vision"):
+        shutil.copytree(trained[kind], models / kind)
+        ckpt = torch.load(models / kind / "model.pt", weights_only=False)
+        torch.save({**ckpt, "world": "paper"}, models / kind / "model.pt")
+    assert models_world(models) == "paper"
+    from bayesgrasp.benchmarks.table1 import Table1Config
+
+    args = argparse.Namespace(models=str(models), cfg_table1config_world=None)
+    assert _with_models_world(Table1Config(), args).world == "paper"
+    assert "table1: world paper (the networks were trained in it)" in capsys.readouterr().err
+    args = argparse.Namespace(models=str(models), cfg_table1config_world="text")
+    assert _with_models_world(Table1Config(world="text"), args).world == "text"
+    assert "world text as asked; the networks were trained in paper" in capsys.readouterr().err
+    ckpt = torch.load(models / "scg" / "model.pt", weights_only=False)
+    torch.save({**ckpt, "world": "harsh"}, models / "scg" / "model.pt")
+    with pytest.raises(InputError, match="trained in different worlds"):
+        models_world(models)

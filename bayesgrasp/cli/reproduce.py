@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from bayesgrasp.cli.world_args import add_world_arg
+
 DESCRIPTION = """\
 Run the paper's experiments end to end and write a results folder with report.md, which
 embeds the plots and sets every number beside the paper's: generate the VPT dataset (known
@@ -51,6 +53,7 @@ def configure(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--seed", type=int, default=0, metavar="S", help="master seed, >= 0")
     p.add_argument("--force", action="store_true", help="rerun every stage, even when its inputs are unchanged")
+    add_world_arg(p)
     p.set_defaults(func=run)
 
 
@@ -71,6 +74,10 @@ def run(args: argparse.Namespace) -> int:
     from bayesgrasp.core.outputs import OutputFolders, check_dir
 
     p = preset(args.preset)
+    if args.world is not None:  # the dataset's, the networks' and Table I's world
+        import dataclasses
+
+        p = dataclasses.replace(p, world=args.world)
     check_count("--seed", args.seed, 0, 2**63 - 1)
     import bayesgrasp.learning  # noqa: F401 - every preset trains: without the learn extra, say so before any work
 

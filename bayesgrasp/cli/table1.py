@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from bayesgrasp.core.errors import InputError
@@ -91,12 +92,48 @@ def load_novel_meshes(folder: str | Path) -> list:
     return objs
 
 
+def models_world(models: str | Path) -> str:
+    """The world the checkpoints of ``models`` (gre/, scg/, vision/) were trained in; InputError
+    when they disagree (``text`` for checkpoints older than issue 21)."""
+    from bayesgrasp.learning.training import read_checkpoint
+
+    worlds = {}
+    for kind in ("gre", "scg", "vision"):
+        path = Path(models) / kind / "model.pt"
+        if path.is_file():
+            worlds[kind] = str(read_checkpoint(path).get("world", "text"))
+    if len(set(worlds.values())) > 1:
+        raise InputError(
+            f"--models {models}: the networks were trained in different worlds "
+            f"({', '.join(f'{k} {w}' for k, w in worlds.items())}); train them on one world's dataset"
+        )
+    return next(iter(worlds.values()), "text")
+
+
+def _with_models_world(cfg, args: argparse.Namespace):
+    """A run with trained networks is simulated in the world they were trained in unless
+    ``--world`` says otherwise; the line on stderr says which."""
+    import dataclasses
+
+    if not args.models:
+        return cfg
+    trained = models_world(args.models)
+    given = getattr(args, "cfg_table1config_world", None)
+    if given is None:
+        print(f"table1: world {trained} (the networks were trained in it)", file=sys.stderr)
+        return dataclasses.replace(cfg, world=trained)
+    if given != trained:
+        print(f"table1: world {given} as asked; the networks were trained in {trained}", file=sys.stderr)
+    return cfg
+
+
 def run(args: argparse.Namespace) -> int:
     from bayesgrasp.benchmarks.policies import learned_policies
     from bayesgrasp.benchmarks.table1 import markdown_table, run_table1, write_outputs
     from bayesgrasp.core.outputs import check_dir, staged_dir
 
     cfg = _options().build(args)
+    cfg = _with_models_world(cfg, args)
     out = check_dir(args.out)
     learned = learned_policies(args.models, cfg.policies, args.select)
     extra = load_novel_meshes(args.novel_mesh) if args.novel_mesh else []

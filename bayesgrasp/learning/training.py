@@ -457,6 +457,7 @@ def train(
         "seed": cfg.seed,
         "weights_source": source,
         "holdout_object": holdout_object,
+        "world": data.world,  # the world the training data came from (sim/worlds.py)
     }
     ckpt = out_dir / "model.pt"
     torch.save({**meta, "state_dict": {k: v.cpu() for k, v in model.state_dict().items()}}, ckpt)

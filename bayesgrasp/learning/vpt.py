@@ -73,6 +73,7 @@ class VPTData:
     schema_version: int = 1
     seed: int = 0
     created_by: str = ""
+    world: str = "text"  # the file's ``world`` attribute (``text`` for files before issue 21)
     config_json: str = "{}"
     n_skipped: int = 0
     """Rows of the file's ``/grasps`` left out: ``valid`` false or non-finite values."""
@@ -205,6 +206,7 @@ def load_vpt(path: str | Path, *, with_depth: bool = False, allow_incomplete: bo
             raise InputError(f"{path}: /scenes/object_names must hold JSON lists of names: {exc}") from None
         g = {k: f.read(f"grasps/{k}") for k in _GRASP_KEYS}
         header = f
+        world = str(f.attr("world", "text") or "text")
     n = len(g["scene_index"])
     scene_index = np.asarray(g["scene_index"], dtype=np.int64)
     u, v = np.asarray(g["u_px"], np.float32), np.asarray(g["v_px"], np.float32)
@@ -237,6 +239,7 @@ def load_vpt(path: str | Path, *, with_depth: bool = False, allow_incomplete: bo
         schema_version=header.schema_version,
         seed=header.seed,
         created_by=header.created_by,
+        world=world,
         config_json=header.config_json,
         n_skipped=n_skipped,
     )
