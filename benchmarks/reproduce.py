@@ -593,6 +593,8 @@ def write_report(
     lines += ["## 4. Table I in simulation (Sec. V.D)", ""]
     md = (t1 / "table1.md").read_text() if (t1 / "table1.md").exists() else ""
     lines += [md.replace("# Table I in simulation\n\n", ""), f"![table1]({(t1 / 'table1.png').relative_to(out)})", ""]
+    if (t1 / "table1_outcomes.png").exists():
+        lines += [f"![where the attempts go]({(t1 / 'table1_outcomes.png').relative_to(out)})", ""]
     # provenance
     lines += ["## Stages", "", "| stage | seconds | reused |", "|---|---|---|"]
     for k, v in times.items():

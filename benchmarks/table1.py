@@ -796,10 +796,12 @@ def _atomic_text(path: Path, text: str) -> None:
 
 
 def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None) -> dict[str, Path]:
-    """Write table1.csv/.md/.png, table1_attempts.csv and table1_config.json into ``out_dir``."""
+    """Write table1.csv/.md/.png, table1_attempts.csv, table1_config.json, table1_paired.json and
+    table1_outcomes.png (where the attempts go, ``benchmarks.attempt_outcomes``) into ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {
-        k: out_dir / f"table1{k}" for k in (".csv", ".md", ".png", "_attempts.csv", "_config.json", "_paired.json")
+        k: out_dir / f"table1{k}"
+        for k in (".csv", ".md", ".png", "_attempts.csv", "_config.json", "_paired.json", "_outcomes.png")
     }
     _atomic_text(paths["_paired.json"], json.dumps([t.to_dict() for t in result.paired_tests()], indent=2))
     rows = summary_rows(result)
@@ -815,8 +817,14 @@ def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None
     w.writeheader()
     w.writerows(dataclasses.asdict(a) for a in result.attempts)
     _atomic_text(paths["_attempts.csv"], buf.getvalue())
-    _atomic_text(paths[".md"], "# Table I in simulation\n\n" + markdown_table(result))
+    from bayesgrasp.benchmarks import attempt_outcomes
+
+    _atomic_text(
+        paths[".md"],
+        "# Table I in simulation\n\n" + markdown_table(result) + "\n" + attempt_outcomes.markdown(result.attempts),
+    )
     bar_chart(result, paths[".png"])
+    attempt_outcomes.plot(result.attempts, paths["_outcomes.png"])
     from bayesgrasp.core.provenance import float_path, package_versions
 
     meta = {
