@@ -105,9 +105,14 @@ class ConsistencyConfig:
     truth: TruthClassConfig = field(default_factory=TruthClassConfig)
     metric: MetricConfig = field(default_factory=MetricConfig)
     twist: TwistMetricConfig = field(default_factory=TwistMetricConfig)
+    world: str = "text"  # the cell of sim/worlds.py the grasps run in
 
     def __post_init__(self) -> None:
         from bayesgrasp.sim.objects.registry import object_names
+        from bayesgrasp.sim.worlds import WORLD_NAMES
+
+        if self.world not in WORLD_NAMES:
+            raise UnknownNameError(f"unknown world {self.world!r}; valid worlds: {', '.join(WORLD_NAMES)}")
 
         valid = object_names()
         for o in self.objects:
@@ -173,11 +178,12 @@ def collect(config: ConsistencyConfig, seed: int, progress: bool = True) -> tupl
     """Run the grasps of every object; returns per-grasp rows and arrays (see ``trials.npz``)."""
     from tqdm import tqdm
 
-    from bayesgrasp.sim import Cell, CellConfig
+    from bayesgrasp.sim import Cell
     from bayesgrasp.sim.hogan import HoganConfig, run_hogan
     from bayesgrasp.sim.objects.registry import get_object
+    from bayesgrasp.sim.worlds import get_world
 
-    cell_cfg = CellConfig()
+    cell_cfg = get_world(config.world).cell
     if config.counts_per_n is not None:
         cell_cfg = dataclasses.replace(
             cell_cfg, tactile=dataclasses.replace(cell_cfg.tactile, counts_per_n=config.counts_per_n)

@@ -62,8 +62,10 @@ class Preset:
     workers: int = 2
     ceiling_scenes: int = 0
     """Scenes per object set of the in-window ceiling stage (0: skipped); 54 trials each."""
-    world: str = "text"
-    """The world (``sim/worlds.py``) of the dataset, the metric benchmark and Table I."""
+    world: str = "paper"
+    """The world (``sim/worlds.py``) of the dataset, the metric benchmark, Table I and the ceiling:
+    ``paper``, the authors' protocol, since the main job reruns the paper's experiment (issue 21);
+    ``reproduce --world text`` reruns it in the cell built from the paper's text."""
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -263,7 +265,7 @@ class Pipeline:
             ("gre/model.pt", "scg/model.pt", "vision/model.pt"),
             lambda f: self._models(f, evals),
         )
-        metric_cfg = metric_consistency.PRESETS[p.metric_preset]
+        metric_cfg = dataclasses.replace(metric_consistency.PRESETS[p.metric_preset], world=p.world)
         metric = self._stage(
             "metric",
             {"config": metric_cfg.to_dict(), "seed": seed},
