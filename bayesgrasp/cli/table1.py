@@ -92,9 +92,9 @@ def load_novel_meshes(folder: str | Path) -> list:
     return objs
 
 
-def models_world(models: str | Path) -> str:
-    """The world the checkpoints of ``models`` (gre/, scg/, vision/) were trained in; InputError
-    when they disagree (``text`` for checkpoints older than issue 21)."""
+def models_world(models: str | Path) -> str | None:
+    """The world the checkpoints of ``models`` (gre/, scg/, vision/) were trained in (``text`` for
+    checkpoints older than issue 21; None when there is none); InputError when they disagree."""
     from bayesgrasp.learning.training import read_checkpoint
 
     worlds = {}
@@ -107,7 +107,7 @@ def models_world(models: str | Path) -> str:
             f"--models {models}: the networks were trained in different worlds "
             f"({', '.join(f'{k} {w}' for k, w in worlds.items())}); train them on one world's dataset"
         )
-    return next(iter(worlds.values()), "text")
+    return next(iter(worlds.values()), None)
 
 
 def _with_models_world(cfg, args: argparse.Namespace):
@@ -118,6 +118,8 @@ def _with_models_world(cfg, args: argparse.Namespace):
     if not args.models:
         return cfg
     trained = models_world(args.models)
+    if trained is None:
+        return cfg
     given = getattr(args, "cfg_table1config_world", None)
     if given is None:
         print(f"table1: world {trained} (the networks were trained in it)", file=sys.stderr)
@@ -133,9 +135,9 @@ def run(args: argparse.Namespace) -> int:
     from bayesgrasp.core.outputs import check_dir, staged_dir
 
     cfg = _options().build(args)
-    cfg = _with_models_world(cfg, args)
     out = check_dir(args.out)
-    learned = learned_policies(args.models, cfg.policies, args.select)
+    learned = learned_policies(args.models, cfg.policies, args.select)  # checks the checkpoints first
+    cfg = _with_models_world(cfg, args)
     extra = load_novel_meshes(args.novel_mesh) if args.novel_mesh else []
     result = run_table1(cfg, learned, extra, progress=not args.no_progress)
     with staged_dir(out) as tmp:
