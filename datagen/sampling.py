@@ -33,7 +33,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bayesgrasp.core import fpmath
 from bayesgrasp.core.errors import InputError
 
 SCHEMES = ("text", "authors")
@@ -120,7 +119,7 @@ def object_frame(mask: np.ndarray, label: int) -> ObjectFrame:
 
 def angle_of(direction_uv: np.ndarray) -> float:
     """Finger-line angle [deg] in [0, 180) of an image direction (du, dv): from +u towards -v."""
-    return float(np.degrees(fpmath.arctan2(-direction_uv[1], direction_uv[0])) % 180.0)
+    return math.degrees(math.atan2(-float(direction_uv[1]), float(direction_uv[0]))) % 180.0  # core/fpmath.py
 
 
 def sample_grasps(

@@ -16,12 +16,12 @@ image is the far side of the table, seen from the robot.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from bayesgrasp.core import fpmath
 from bayesgrasp.core.errors import InputError
 
 
@@ -49,7 +49,7 @@ class CameraConfig:
     @property
     def fovy_deg(self) -> float:
         """Vertical field of view [deg]."""
-        return float(np.degrees(2 * fpmath.arctan(self.height_px / 2 / self.focal_px)))
+        return math.degrees(2 * math.atan(self.height_px / 2 / self.focal_px))  # the C library (core/fpmath.py)
 
     @property
     def principal_point_px(self) -> tuple[float, float]:

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -28,7 +29,6 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from bayesgrasp.core import fpmath
 from bayesgrasp.core.constants import PAD_CHANNELS
 from bayesgrasp.core.errors import SimulationError
 from bayesgrasp.sim.camera import CameraConfig, image_angle_to_world_yaw, pixel_to_world
@@ -90,7 +90,7 @@ def _quat_to_mat(q: np.ndarray) -> np.ndarray:
 
 def _rotation_angle_deg(r: np.ndarray) -> float:
     c = (np.trace(r) - 1.0) / 2.0
-    return float(np.degrees(fpmath.arccos(np.clip(c, -1.0, 1.0))))
+    return math.degrees(math.acos(min(1.0, max(-1.0, float(c)))))  # scalar: the C library (core/fpmath.py)
 
 
 def pad_channel_rows(reads: dict) -> np.ndarray:

@@ -42,11 +42,16 @@ Two named configurations (``PROTOCOLS``):
 
 The four actions are the same in both, and so are the grasp pose and the reads.
 
+``benchmarks/protocol_agreement.py`` runs both on the same grasps: see
+docs/design-notes/protocol.md for how far their labels agree, and why no faster protocol
+can agree with the full one better than the full one agrees with itself under a nanometre
+change of the grasp (chaotic borderline grasps).
+
 The authors' protocol (``ProtocolConfig.authors()``, ``actions="authors"``; the ``paper`` world
 of ``sim/worlds.py``), read from their published code (``tactile_prior/tactile_prior.py``,
 ``ur5.py``): after the close, a ``movel`` lift at 0.3 m/s^2 and 0.3 m/s to a fixed lift pose
-(their 262 mm above the grasp height; ours 200 mm, ``ProtocolConfig.authors``), a 2 s wait (row 0); then ``movel`` strokes at a = 3 m/s^2, v = 1.8 m/s
-(their ``quick_acc``, ``quick_vel``) on the UR controller's trapezoidal profile: 200 mm up to the
+(their 262 mm above the grasp height; ours 200 mm, ``ProtocolConfig.authors``), a 2 s wait
+(row 0); then ``movel`` strokes at a = 3 m/s^2, v = 1.8 m/s (their ``quick_acc``, ``quick_vel``) on the UR controller's trapezoidal profile: 200 mm up to the
 top (row 1), 276 mm down and up again (row 2), down again; then ``movej`` swings of wrist 2 at
 a = 5 rad/s^2, v = 3 rad/s to +40 deg from the top-down pose (their -50 deg from -90; row 3),
 to -46 deg (their -136) and back to +40 (row 4). Their code reads the strip as soon as the arm
@@ -58,10 +63,6 @@ swings start where the last stroke ends), their last swing back to -136 deg afte
 paper's text does not relate to the objects; ours keeps the contact at half the object's
 height). Peak speeds: strokes 0.91 m/s (a triangle: 276 mm at 3 m/s^2 never reaches 1.8 m/s),
 joints under 160 deg/s; swings 2.74 rad/s (157 deg/s).
-``benchmarks/protocol_agreement.py`` runs both on the same grasps: see
-docs/design-notes/protocol.md for how far their labels agree, and why no faster protocol
-can agree with the full one better than the full one agrees with itself under a nanometre
-change of the grasp (chaotic borderline grasps).
 
 The paper does not give amplitudes or speeds; the defaults below are fast but inside the
 UR5's limits (every reference is checked against 180 deg/s): the end-effector moves reach
@@ -423,16 +424,12 @@ def plan_trial(
     lifted = grasp + np.array([0, 0, cfg.lift_height_m])
     if cfg.lift_xy_m is not None:  # the authors' lift goes to one pose, wherever the grasp was
         lifted = np.array([cfg.lift_xy_m[0], cfg.lift_xy_m[1], lifted[2]])
-    moved = lifted + np.array([0, 0, cfg.ee_move_m])
     lift_timing = (cfg.lift_accel_m_s2, cfg.lift_speed_m_s) if cfg.lift_accel_m_s2 > 0 else cfg.lift_s
-    lines = cartesian_lines(
-        kin,
-        q_above,
-        [above, grasp, lifted, moved, lifted],
-        rot,
-        [descend_s, lift_timing, cfg.ee_move_s, cfg.ee_move_s],
-        dt_s,
-    )
+    waypoints, timings = [above, grasp, lifted], [descend_s, lift_timing]
+    if cfg.actions == "text":  # the end-effector moves up and back (the authors' are planned below)
+        waypoints += [lifted + np.array([0, 0, cfg.ee_move_m]), lifted]
+        timings += [cfg.ee_move_s, cfg.ee_move_s]
+    lines = cartesian_lines(kin, q_above, waypoints, rot, timings, dt_s)
     q, qd = lines[0]
     q_grasp = q[-1]
     add("descend", q, qd, q_grasp, settle)

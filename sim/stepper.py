@@ -17,13 +17,13 @@ its cap), reading at the end of the segments that are read.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import mujoco
 import mujoco.batch
 import numpy as np
 
-from bayesgrasp.core import fpmath
 from bayesgrasp.sim.protocol import Plan, ProtocolConfig
 from bayesgrasp.sim.scene import CellIndex
 
@@ -117,7 +117,8 @@ class RestTest:
         a, b = q0[self.obj_quat].reshape(self.n_obj, 4), q1[self.obj_quat].reshape(self.n_obj, 4)
         # rotation angle between unit quaternions a and b: 2 acos |<a, b>|
         cos_half = np.abs((a * b).sum(axis=1)).min()
-        return bool(2.0 * fpmath.arccos(min(1.0, cos_half)) < p.settle_object_rad_s * dt_s)
+        # math.acos: a scalar, the C library's bits (core/fpmath.py), no array dispatch in this per-check test
+        return bool(2.0 * math.acos(min(1.0, float(cos_half))) < p.settle_object_rad_s * dt_s)
 
 
 class ProtocolTimeline(Timeline):
