@@ -12,6 +12,8 @@ import re
 from collections import Counter
 from pathlib import Path
 
+from bayesgrasp.core.constants import FALLING_MAX_SCORE
+
 OUTCOMES = ("success", "slipped", "fell", "not lifted", "empty close", "neighbour", "invalid")
 """The outcome of an attempt, in the order of the table and the bars."""
 
@@ -24,9 +26,6 @@ COLOURS = {
     "neighbour": "#9467bd",
     "invalid": "#000000",
 }
-
-SUCCESS_SCORE = 0.85
-FALL_MAX_SCORE = 0.5
 
 
 def outcome(a) -> str:
@@ -42,7 +41,7 @@ def outcome(a) -> str:
         return "empty close"
     if a.grasped_object != a.object_name:
         return "neighbour"
-    if a.score > FALL_MAX_SCORE:
+    if a.score > FALLING_MAX_SCORE:
         return "slipped"
     if a.score > 0:
         return "fell"

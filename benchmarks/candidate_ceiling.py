@@ -84,10 +84,9 @@ class CeilingConfig:
 
     def __post_init__(self) -> None:
         from bayesgrasp.policy import SELECT_MODES
-        from bayesgrasp.sim.worlds import WORLD_NAMES
+        from bayesgrasp.sim.worlds import check_world_name
 
-        if self.world not in WORLD_NAMES:
-            raise UnknownNameError(f"unknown world {self.world!r}; valid worlds: {', '.join(WORLD_NAMES)}")
+        check_world_name(self.world)
         check_count("scenes", self.scenes, 1, 10_000, "each scene simulates 54 trials (about 5 s on 2 cores)")
         check_count("seed", self.seed, 0, 2**63 - 1)
         if self.select not in SELECT_MODES:

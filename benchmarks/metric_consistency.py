@@ -109,10 +109,9 @@ class ConsistencyConfig:
 
     def __post_init__(self) -> None:
         from bayesgrasp.sim.objects.registry import object_names
-        from bayesgrasp.sim.worlds import WORLD_NAMES
+        from bayesgrasp.sim.worlds import check_world_name
 
-        if self.world not in WORLD_NAMES:
-            raise UnknownNameError(f"unknown world {self.world!r}; valid worlds: {', '.join(WORLD_NAMES)}")
+        check_world_name(self.world)
 
         valid = object_names()
         for o in self.objects:

@@ -252,10 +252,9 @@ class Table1Config:
         check_count("seed", self.seed, 0, 2**63 - 1)
         if self.grip_force_n is not None:
             check_range("grip_force_n", self.grip_force_n, 20.0, 235.0, "N")
-        from bayesgrasp.sim.worlds import WORLD_NAMES
+        from bayesgrasp.sim.worlds import check_world_name
 
-        if self.world not in WORLD_NAMES:
-            raise InputError(f"world must be one of {', '.join(WORLD_NAMES)}, got {self.world!r}")
+        check_world_name(self.world)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -101,12 +101,17 @@ _BUILDERS = {
 WORLD_NAMES = tuple(_BUILDERS)
 
 
+def check_world_name(name: str) -> str:
+    """``name`` if it names a world; UnknownNameError naming the valid ones (the configs that
+    carry a world name check it with this, without building the world's cell)."""
+    if name not in _BUILDERS:
+        raise UnknownNameError(f"unknown world {name!r}; valid worlds: {', '.join(WORLD_NAMES)}")
+    return name
+
+
 def get_world(name: str) -> World:
     """The world ``name``; UnknownNameError naming the valid ones."""
-    try:
-        return _BUILDERS[name]()
-    except KeyError:
-        raise UnknownNameError(f"unknown world {name!r}; valid worlds: {', '.join(WORLD_NAMES)}") from None
+    return _BUILDERS[check_world_name(name)]()
 
 
 def worlds_help() -> str:

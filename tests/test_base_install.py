@@ -77,7 +77,10 @@ def test_the_readmes_dm_env_example_runs():
     assert timestep.observation["truth_class"] in (0, 1, 2, 3)
 
 
-@pytest.mark.skipif(not BASE_ENV, reason="only without the learn extra")
+@pytest.mark.skipif(
+    not BASE_ENV,
+    reason="the refusal needs an install without PyTorch; .ci/run checks it in .venv-base (BAYESGRASP_BASE_INSTALL=1)",
+)
 @pytest.mark.parametrize(
     "argv",
     [

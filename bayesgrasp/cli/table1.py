@@ -120,7 +120,7 @@ def _with_models_world(cfg, args: argparse.Namespace):
     trained = models_world(args.models)
     if trained is None:
         return cfg
-    given = getattr(args, "cfg_table1config_world", None)
+    given = _options().given(args).get("world")
     if given is None:
         print(f"table1: world {trained} (the networks were trained in it)", file=sys.stderr)
         return dataclasses.replace(cfg, world=trained)
