@@ -42,7 +42,14 @@ from bayesgrasp.sim.protocol import FULL_OPENING, READS, Plan, ProtocolConfig, p
 from bayesgrasp.sim.record import DROP_LIFT, DROP_NONE, Grasp, Scene, TrialRecord, Truth
 from bayesgrasp.sim.scene import CellModel, PhysicsConfig, SceneConfig, build_cell_model, strip_sensor_block
 from bayesgrasp.sim.stepper import ProtocolTimeline, RecordingTimeline, RestTest, Timeline, drive
-from bayesgrasp.sim.tactile import TactileConfig, load_counts, pad_channels, strip_contacts, taxel_forces
+from bayesgrasp.sim.tactile import (
+    VALUES_PER_CONTACT,
+    TactileConfig,
+    load_counts,
+    pad_channels,
+    strip_contacts,
+    taxel_forces,
+)
 from bayesgrasp.sim.ur5 import UR5Config
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -155,6 +162,10 @@ class Cell:
         self._finger_dof = np.array(
             [self.model.joint(f"{side}_finger_slide").dofadr[0] for side in ("left", "right")], dtype=int
         )
+        self._finger_joints = np.array(
+            [self.model.joint(f"{side}_finger_slide").id for side in ("left", "right")], dtype=int
+        )
+        self._floor_geom = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
         self._pad_side = np.full(self.model.ngeom, -1, dtype=int)  # contact elements -> 0 left, 1 right
         for side, elements in enumerate(self.index.pad_element_geoms):
             self._pad_side[elements] = side
@@ -364,8 +375,12 @@ class Cell:
                 for a, b in ((g1, g2), (g2, g1)):
                     if self._pad_side[a] >= 0 and self._geom_object[b] >= 0:
                         pad_contact[self._geom_object[b], self._pad_side[a]] = True
-            deepest = int(np.argmin(d.contact.dist[:ncon]))
-            depth = -float(d.contact.dist[deepest])
+            # contacts with the floor are left out: an object that fell off the table lands
+            # there at up to 4 m/s and sinks in for a moment, but it is out of the cell and
+            # touches nothing the trial measures
+            dist = np.where((geoms == self._floor_geom).any(axis=1), np.inf, d.contact.dist[:ncon])
+            deepest = int(np.argmin(dist))
+            depth = -float(dist[deepest])
             if depth > self.config.stability.max_penetration_m:
                 g1, g2 = (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, int(g)) or f"geom {g}" for g in geoms[deepest])
                 problem = (
@@ -468,11 +483,14 @@ class Cell:
         video=None,
         after_read=None,
         timeline_cls=ProtocolTimeline,
+        stop_empty_close: bool = False,
         **kw,
     ) -> tuple[list[ProtocolTimeline], list[dict[str, _Read]], list[str]]:
         """One ``ProtocolTimeline`` per trial of ``batch``, reading into the returned dicts of
         reads (by read name) and problems ('' or the first instability seen at a read).
         after_read(i, name, t, data, read): called after each read (at step t) with the forwarded MjData.
+        stop_empty_close: end a trial whose fingers closed on nothing at its close read
+        (``ProtocolConfig.stop_empty_close``; the trials of ``run_trials``).
         ``timeline_cls`` and ``kw``: a subclass and its extra arguments (Hogan's benchmark)."""
         m = self.model
         rngs = [np.random.default_rng(s) for s in seeds]
@@ -481,7 +499,7 @@ class Cell:
         data = mujoco.MjData(m)
         at_rest = RestTest(m, self.index, self.config.protocol, batch.bind("qpos"))
 
-        def on_read(i: int, name: str, t: int) -> None:
+        def on_read(i: int, name: str, t: int) -> bool:
             batch.get_data(i, data)
             rd = self._read(data, rngs[i])
             if not problems[i]:
@@ -489,6 +507,11 @@ class Cell:
             reads[i][name] = rd
             if after_read is not None:
                 after_read(i, name, t, data, rd)
+            if stop_empty_close and name == "close" and self._closed_on_nothing(data, rd):
+                for later in [s.read for s in plans[i].segments if s.read][1:]:
+                    reads[i][later] = self._empty_read(rd, rngs[i])
+                return True
+            return False
 
         def on_frame(t: int) -> None:
             batch.get_data(0, data)
@@ -524,9 +547,33 @@ class Cell:
         self.drive(batch, tls)
         return [tl.recorded() for tl in tls]
 
+    def _closed_on_nothing(self, d: mujoco.MjData, rd: _Read) -> bool:
+        """At the close read: no object touches a pad (the table may: the lift takes the pads off
+        it for good) and both fingers are at their closed stop (within 0.5 mm), so nothing can
+        come between the pads later."""
+        if rd.pad_contact.any():
+            return False
+        closed = self.model.jnt_range[self._finger_joints, 1] - 5e-4
+        return bool(np.all(d.qpos[self.index.finger_qpos_adr] >= closed))
+
+    def _empty_read(self, close: _Read, rng: np.random.Generator) -> _Read:
+        """A later read of a trial that closed on nothing: no contact, so the strip reads its
+        noise alone (drawn as ``_read`` draws it); the poses are the close read's (the truth of a
+        trial that grasped nothing reads none of them)."""
+        tactile = self.config.tactile
+        nothing = strip_contacts(
+            np.zeros((self.index.strip_sensor_slots, VALUES_PER_CONTACT)), close.tcp_pos, close.tcp_rot, tactile.side
+        )
+        forces = taxel_forces(nothing.normal_n, nothing.s_m, tactile)
+        counts = load_counts(forces, tactile, rng if tactile.noise_n > 0 else None)
+        return dataclasses.replace(
+            close, counts=counts, taxel_forces_n=forces, pad_channels=pad_channels(nothing), problem=""
+        )
+
     def _simulate(self, scenes, plans, seeds, nthread, video):
         batch = self.start_batch(scenes, plans, nthread)
-        tls, reads, problems = self.protocol_timelines(batch, scenes, plans, seeds, video)
+        stop = self.config.protocol.stop_empty_close
+        tls, reads, problems = self.protocol_timelines(batch, scenes, plans, seeds, video, stop_empty_close=stop)
         self.drive(batch, tls)
         return [
             {"reads": reads[i], "problem": problems[i], "n_steps": tls[i].end_step, "segments": tls[i].segment_steps}

@@ -144,6 +144,14 @@ class ProtocolConfig:
     swing_deg: tuple[float, float] = (40.0, -46.0)
     swing_accel_rad_s2: float = 5.0
     swing_speed_rad_s: float = 3.0
+    stop_empty_close: bool = True
+    """Simulate only what the label needs (issue 22): a trial whose fingers closed completely on
+    nothing (no object touches either pad, both fingers at their closed stop at the ``close``
+    read) is stopped there; its later reads are filled in as the
+    full trial would read them (no contact: the strip's noise alone, drawn from the trial's
+    generator in the same order), so its record (tactile image, truth, pad channels: failure)
+    is the full trial's bit for bit (``tests/test_empty_close.py``). Not seen: a blow-up that
+    the full trial would have met later among the other objects (it would have been invalid)."""
 
     @classmethod
     def fast(cls) -> ProtocolConfig:

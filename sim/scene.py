@@ -84,6 +84,7 @@ class SceneConfig:
     table_solref: tuple[float, float] = (0.01, 1.0)
     table_solimp: tuple[float, float, float, float, float] = (0.95, 0.99, 0.001, 0.5, 2.0)
     table_rgba: tuple[float, float, float, float] = (0.78, 0.74, 0.66, 1.0)
+    table_height_m: float = 0.75  # the floor lies this far below the table top (a lab bench)
 
 
 @dataclass(frozen=True)
@@ -284,6 +285,21 @@ def build_cell_model(
         pos=[0.35, 0.0, -0.02],
         friction=list(scene.table_friction),
         rgba=list(scene.table_rgba),
+        solref=list(scene.table_solref),
+        solimp=list(scene.table_solimp),
+        solmix=1000.0,
+    )
+    # The floor under the table (issue 21): an object pushed or rolled off the table (a lying
+    # tube nudged by a finger rolls on without rolling resistance) falls onto it and lies there,
+    # as in a real cell, instead of falling without end until the speed check calls the trial
+    # unstable (3.1 % of the quick preset's Table I attempts were such falls, not blow-ups).
+    wb.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0.0, 0.0, 1.0],
+        pos=[0.0, 0.0, -scene.table_height_m],
+        friction=list(scene.table_friction),
+        rgba=[0.35, 0.35, 0.38, 1.0],
         solref=list(scene.table_solref),
         solimp=list(scene.table_solimp),
         solmix=1000.0,

@@ -125,7 +125,7 @@ class ProtocolTimeline(Timeline):
     """A ``Plan`` run on simulation ``sim`` (see the module docstring).
 
     at_rest decides a measured settle; on_read(name, t) is called at the end of each read
-    segment; on_frame(t), if given, every ``frame_steps`` physics steps (a video). After the
+    segment (a true result ends the protocol there: the caller knows the remaining reads); on_frame(t), if given, every ``frame_steps`` physics steps (a video). After the
     last segment, ``on_protocol_end(t)`` (ends the timeline; subclasses may go on).
     ``segment_steps``: each segment's realized (start, length) in physics steps, by name.
     """
@@ -197,8 +197,8 @@ class ProtocolTimeline(Timeline):
                 self._next = min(t + period, last)
                 return
         self.segment_steps[seg.name] = (self.seg_start, t - self.seg_start)
-        if seg.read:
-            self.on_read(seg.read, t)
+        if seg.read and self.on_read(seg.read, t):
+            self.seg_i = len(self.plan.segments) - 1  # on_read says the rest is known: stop here
         self._enter(t)
 
     # ------------------------------------------------------------ controls

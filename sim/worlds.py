@@ -64,13 +64,31 @@ and gives none; fitted (``benchmarks.fit_world``, 13 evaluations of 200-grasp kn
 friction were the best (10.7 points mean difference; 20 N: 14.9, 40 N: 17.6)."""
 
 
+PAPER_TIMESTEP_S = 0.001
+PAPER_PAD_SOLREF = (0.002, 1.0)
+"""The ``paper`` world's step [s] and the pads' contact time constant [s] (and damping ratio):
+half the ``text`` world's 2 ms and 4 ms (MuJoCo's lower bound for the time constant is twice the
+step). Why (docs/design-notes/worlds.md, "Centred grasps walk"): under the authors' wrist swings a
+centred grasp held 10 times below its friction limit walked 1.3 mm along the strip pad with the
+4 ms pads (the cyclic load across the pads, 2-3 N each swing, ratchets a soft contact; Coulomb
+friction would not let it move), the strip's load crossed from one taxel to the next and eq. 1
+called centred grasps slippery (0 of 5 centred flashlight grasps stable, 3 of 5 metal bar and
+screw). With the 2 ms pads the walk halves and 25 of 25 centred grasps of the five known objects
+are stable. It is solver accuracy, the same for every object; it costs about 2.4 times the CPU
+time of a trial."""
+
+
 def _paper() -> World:
     cell = CellConfig(protocol=ProtocolConfig.authors())
     return World(
         "paper",
         "the authors' protocol (movel strokes 3 m/s^2, wrist-2 swings +40/-46 deg at 5 rad/s^2, reads on arrival), "
-        "their grasp sampler, 30 N grip (fitted)",
-        dataclasses.replace(cell, gripper=dataclasses.replace(cell.gripper, grip_force_n=PAPER_GRIP_FORCE_N)),
+        "their grasp sampler, 30 N grip (fitted), 1 ms steps and 2 ms pads",
+        dataclasses.replace(
+            cell,
+            gripper=dataclasses.replace(cell.gripper, grip_force_n=PAPER_GRIP_FORCE_N, pad_solref=PAPER_PAD_SOLREF),
+            physics=dataclasses.replace(cell.physics, timestep_s=PAPER_TIMESTEP_S),
+        ),
         "authors",
     )
 

@@ -151,6 +151,38 @@ def test_a_second_run_reuses_every_stage(tiny_run, capsys):
         assert keys[stage] == json.loads((tiny_run / stage / "stage.json").read_text())["key"]
 
 
+def test_worlds_benchmark_collects_each_worlds_run(tiny_run, tmp_path, capsys):
+    """The worlds benchmark runs the pipeline per world into OUT/<world>: given the tiny run as its
+    ``paper`` folder every stage is reused, and its rows are the paired tests of that run."""
+    from bayesgrasp.benchmarks import worlds
+
+    shutil.copytree(tiny_run, tmp_path / "paper")
+    assert worlds.main(["--worlds", "paper", "--preset", "tiny", "--out", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.count("reused (inputs unchanged") == 8
+    doc = json.loads((tmp_path / "worlds.json").read_text())
+    paired = json.loads((tiny_run / "table1" / "table1_paired.json").read_text())
+    want = [t for t in paired if (t["policy"], t["against"]) == ("bayesian", "vision_based")]
+    assert [(r["set"], r["n_pairs"], r["headroom"]) for r in doc["rows"]] == [
+        (t["set_name"], t["n_pairs"], t["headroom"]) for t in want
+    ]
+    assert [r["gain"] for r in doc["rows"]] == [t["rate_policy"] - t["rate_against"] for t in want]
+    assert doc["worlds"]["paper"]["cell"]["physics"]["timestep_s"] == 0.001
+    assert (tmp_path / "worlds.png").stat().st_size > 0 and "| paper | known |" in (tmp_path / "worlds.md").read_text()
+
+
+def test_worlds_benchmark_refuses_a_bad_world_list(tmp_path, capsys):
+    from bayesgrasp.benchmarks import worlds
+
+    for bad, said in (
+        ("text,moon", "unknown world 'moon'"),
+        ("text,text", "names a world twice"),
+        (",", "at least one"),
+    ):
+        assert worlds.main(["--worlds", bad, "--out", str(tmp_path / "w")]) == 2
+        assert said in capsys.readouterr().err
+    assert not (tmp_path / "w").exists()
+
+
 def _keys(out: Path) -> dict[str, str]:
     return {p.parent.name: json.loads(p.read_text())["key"] for p in out.glob("*/stage.json")}
 

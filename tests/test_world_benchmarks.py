@@ -15,8 +15,9 @@ def test_the_paper_protocol_stays_inside_the_ur5s_torque_limits_and_loads_the_ar
     text = protocol_torques.peak_torques("text", offsets_px=(30.0,), objects=("metal_bar",))
     limits = protocol_torques.TORQUE_LIMITS_NM
     assert all(0 < v < lim for v, lim in zip(paper["peak_nm"][:5], limits[:5])), paper["peak_nm"]
-    # the authors' 3 m/s^2 strokes reversing at the top load the elbow more than the text world's moves
-    assert paper["peak_nm"][2] > text["peak_nm"][2]
+    # the authors' 276 mm strokes, reversing at 3 m/s^2, load the shoulder (which carries the arm
+    # up and down) more than the text world's 0.12 m moves do
+    assert paper["peak_nm"][1] > text["peak_nm"][1]
 
 
 def test_the_fit_evaluates_real_datasets_and_keeps_every_evaluation(tmp_path, capsys):
