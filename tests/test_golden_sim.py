@@ -1,4 +1,5 @@
-"""Golden simulated trials (tests/golden/sim_cases.json): rerun each and compare.
+"""Golden simulated trials (tests/golden/sim_cases.json in the ``text`` world, the default cell;
+tests/golden/sim_cases_paper.json in the ``paper`` world, the main job's): rerun each and compare.
 
 On the floating-point path the file was made on (``float_path_id``, see
 ``bayesgrasp.core.provenance.float_path``) tactile images and metric results must match exactly;
@@ -23,8 +24,10 @@ from pathlib import Path
 import pytest
 
 GOLDEN_DIR = Path(__file__).parent / "golden"
-GOLDEN = GOLDEN_DIR / "sim_cases.json"
-REGENERATE = ".venv/bin/python tests/golden/make_sim_cases.py tests/golden/sim_cases.json"
+REGENERATE = {
+    "text": ".venv/bin/python tests/golden/make_sim_cases.py tests/golden/sim_cases.json",
+    "paper": ".venv/bin/python tests/golden/make_sim_cases.py tests/golden/sim_cases_paper.json --world paper",
+}
 TRUTH_TOL = 0.01  # [deg, mm, mm/s]: far below any threshold of the truth classes (5 mm, 10 deg)
 
 sys.path.insert(0, str(GOLDEN_DIR))
@@ -33,13 +36,25 @@ import make_sim_cases  # noqa: E402
 from bayesgrasp.core.expectations import image_diff as _image_diff  # noqa: E402
 
 
-@pytest.fixture(scope="module")
-def golden() -> dict:
-    return json.loads(GOLDEN.read_text())
+@pytest.fixture(scope="module", params=sorted(make_sim_cases.GOLDEN_FILES))
+def world(request) -> str:
+    return request.param
 
 
 @pytest.fixture(scope="module")
-def rerun(golden) -> dict:
+def golden(world) -> dict:
+    doc = json.loads((GOLDEN_DIR / make_sim_cases.GOLDEN_FILES[world]).read_text())
+    assert doc.get("world", "text") == world
+    return doc
+
+
+@pytest.fixture(scope="module")
+def cases(world) -> list:
+    return make_sim_cases.WORLD_CASES[world]
+
+
+@pytest.fixture(scope="module")
+def rerun(golden, world) -> dict:
     specs = [
         (
             c["name"],
@@ -52,7 +67,7 @@ def rerun(golden) -> dict:
         )
         for c in golden["cases"]
     ]
-    return {c["name"]: c for c in make_sim_cases.run_cases(specs)}
+    return {c["name"]: c for c in make_sim_cases.run_cases(specs, world=world)}
 
 
 def _case_diff(want: dict, got: dict) -> list[str]:
@@ -144,7 +159,7 @@ def _truth_close(a, b, tol: float = TRUTH_TOL) -> bool:
     return a == b and type(a) is type(b)
 
 
-def test_simulated_trials_reproduce_their_golden_results(golden, rerun):
+def test_simulated_trials_reproduce_their_golden_results(golden, rerun, world):
     import mujoco
 
     from bayesgrasp.core.provenance import float_path
@@ -164,28 +179,28 @@ def test_simulated_trials_reproduce_their_golden_results(golden, rerun):
         pytest.fail(
             f"{len(report)} of {len(golden['cases'])} golden simulated trials changed, compared {how}.\n\n"
             + "\n\n".join(report)
-            + f"\n\nIf the change is intended, regenerate: {REGENERATE}",
+            + f"\n\nIf the change is intended, regenerate: {REGENERATE[world]}",
             pytrace=False,
         )
 
 
-def test_the_robust_comparison_passes_here_and_catches_a_real_change(golden, rerun):
+def test_the_robust_comparison_passes_here_and_catches_a_real_change(golden, rerun, world, cases):
     """The comparison another machine makes: it passes on this machine's own results (their
     differences are within the margins) and fails when the pads grip less (the objects' sliding
     friction against the pads x 0.6): a physics change must not hide inside the tolerances."""
     report, skipped = compare(golden, rerun, bit_for_bit=False)
     assert not report, "\n".join(report)
     robust = [c for c in golden["cases"] if c["margin"]["robust"]]
-    specs = [s for s in make_sim_cases.CASES if s[0] in {c["name"] for c in robust}]
-    slippery_pads = {c["name"]: c for c in make_sim_cases.run_cases(specs, friction_scale=0.6)}
+    specs = [s for s in cases if s[0] in {c["name"] for c in robust}]
+    slippery_pads = {c["name"]: c for c in make_sim_cases.run_cases(specs, friction_scale=0.6, world=world)}
     changed, _ = compare({"cases": robust}, slippery_pads, bit_for_bit=False)
     assert len(changed) >= 2, f"a 40 % loss of pad friction moved only {len(changed)} robust golden case(s)"
 
 
-def test_golden_file_matches_the_generator_and_covers_every_class(golden):
+def test_golden_file_matches_the_generator_and_covers_every_class(golden, world, cases):
     names = [c["name"] for c in golden["cases"]]
-    assert names == [c[0] for c in make_sim_cases.CASES], f"stale file; regenerate: {REGENERATE}"
-    for c, spec in zip(golden["cases"], make_sim_cases.CASES):
+    assert names == [c[0] for c in cases], f"stale file; regenerate: {REGENERATE[world]}"
+    for c, spec in zip(golden["cases"], cases):
         assert (c["object"], tuple(c["place_xyyaw"]), c["seed"]) == (spec[1], spec[2], spec[4]), c["name"]
         assert (c["grasp"]["u_px"], c["grasp"]["v_px"], c["grasp"]["angle_deg"]) == spec[3], c["name"]
         assert c["expected"]["class"] == c["intended_class"], c["name"]
@@ -200,17 +215,20 @@ def test_golden_file_matches_the_generator_and_covers_every_class(golden):
     assert 4 <= len(names) <= 10
 
 
-def test_golden_file_was_made_with_the_default_configs(golden):
+def test_golden_file_was_made_with_the_default_configs(golden, world):
     from bayesgrasp.core.metric import DEFAULT_CONFIG
     from bayesgrasp.sim import CellConfig
 
     assert golden["metric_config"] == DEFAULT_CONFIG.to_dict()
-    assert golden["cell_config"] == json.loads(json.dumps(CellConfig().to_dict())), (
-        f"the default cell config changed since the golden file was made; regenerate: {REGENERATE}"
+    want = make_sim_cases.world_cell_config(world).to_dict()
+    if world == "text":
+        assert want == CellConfig().to_dict()  # the text world is the default cell
+    assert golden["cell_config"] == json.loads(json.dumps(want)), (
+        f"the {world} world's cell config changed since the golden file was made; regenerate: {REGENERATE[world]}"
     )
 
 
-def test_the_robust_comparison_holds_on_numpys_own_kernels(golden, monkeypatch):
+def test_the_robust_comparison_holds_on_numpys_own_kernels(golden, world, cases, monkeypatch):
     """Another float path this machine can take: the simulator's transcendental functions through
     NumPy's own kernels (on an AVX-512 CPU, the SIMD ones ``core/fpmath`` avoids; they moved three
     of the goldens there). The robust cases must stay within their margins."""
@@ -221,7 +239,7 @@ def test_the_robust_comparison_holds_on_numpys_own_kernels(golden, monkeypatch):
     for name in ("exp", "power", "arccos", "arcsin", "arctan", "arctan2"):
         monkeypatch.setattr(fpmath, name, getattr(np, name))
     robust = [c for c in golden["cases"] if c["margin"]["robust"]]
-    specs = [s for s in make_sim_cases.CASES if s[0] in {c["name"] for c in robust}]
-    rerun = {c["name"]: c for c in make_sim_cases.run_cases(specs)}
+    specs = [s for s in cases if s[0] in {c["name"] for c in robust}]
+    rerun = {c["name"]: c for c in make_sim_cases.run_cases(specs, world=world)}
     report, _ = compare({"cases": robust}, rerun, bit_for_bit=False)
     assert not report, "\n".join(report)

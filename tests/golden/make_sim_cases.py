@@ -3,8 +3,10 @@
 Regenerate with (from the repository root)::
 
     .venv/bin/python tests/golden/make_sim_cases.py tests/golden/sim_cases.json
+    .venv/bin/python tests/golden/make_sim_cases.py tests/golden/sim_cases_paper.json --world paper
 
-Each case is one trial of the default cell (``CellConfig()``): one object placed at
+Each case is one trial of the default cell (``CellConfig()``, the ``text`` world; the second file
+holds ``PAPER_CASES`` in the ``paper`` world, the one the main job uses): one object placed at
 ``place_xyyaw`` (x, y [m], yaw [rad]; no random placement), a grasp (u, v [px], angle [deg])
 in the scene's global image, and a trial seed. The file stores the tactile image the trial
 produced, its eq. 1 result (score, class, fall row, x), the simulator's truth and the truth
@@ -127,6 +129,106 @@ CASES = [
     ),
 ]
 
+# The world the main job uses (``reproduce``: ``paper``, the authors' protocol at 1 ms steps):
+# its own cases, in ``sim_cases_paper.json``.
+PAPER_CASES = [
+    (
+        "paper_flashlight_centred",
+        "flashlight",
+        (0.5, 0.0, 0.0),
+        (199.5, 149.5, 0.0),
+        0,
+        "stable",
+        "flashlight across its middle: the contact line between taxels 3 and 4 stays put through the swings",
+    ),
+    (
+        "paper_metal_bar_centred",
+        "metal_bar",
+        (0.5, 0.0, 0.0),
+        (199.5, 149.5, 0.0),
+        1,
+        "stable",
+        "metal bar at its centre: patch contact on taxels 2-4",
+    ),
+    (
+        "paper_screw_centred",
+        "screw",
+        (0.5, 0.0, 0.0),
+        (199.5, 149.5, 0.0),
+        2,
+        "stable",
+        "the heavy screw at its centre of mass",
+    ),
+    (
+        "paper_tennis_centred",
+        "tennis_container",
+        (0.5, 0.0, 0.0),
+        (199.5, 149.5, 0.0),
+        3,
+        "stable",
+        "tennis tube at its middle: the load on taxel 2",
+    ),
+    (
+        "paper_box_beside_failure",
+        "box",
+        (0.5, 0.0, 0.0),
+        (199.5, 194.5, 0.0),
+        4,
+        "failure",
+        "45 mm along the box from its centre, past its end: only air between the pads",
+    ),
+    (
+        "paper_screw_off_centre_pivot",
+        "screw",
+        (0.5, 0.0, 0.0),
+        (199.5, 104.5, 0.0),
+        5,
+        "slippery",
+        "the screw 45 mm off centre: the swings turn it about the grasp (about 70 deg) and the strip sees it",
+    ),
+    (
+        "paper_yogurt_towards_cap_slip",
+        "yogurt",
+        (0.5, 0.0, 0.0),
+        (199.5, 119.5, 0.0),
+        6,
+        "slippery",
+        "yogurt bottle 30 mm towards the cap: turns about 50 deg in the grip",
+    ),
+    (
+        "paper_heavy_bar_far_fall",
+        "heavy_bar",
+        (0.5, 0.0, 0.0),
+        (199.5, 79.5, 0.0),
+        7,
+        "falling",
+        "300 g bar 70 mm from its middle: holds through three actions and falls in the last swing",
+    ),
+    (
+        "paper_flashlight_far_slip",
+        "flashlight",
+        (0.5, 0.0, 0.0),
+        (199.5, 79.5, 0.0),
+        8,
+        "slippery",
+        "flashlight 70 mm towards its head: pivots in the swings",
+    ),
+]
+
+WORLD_CASES = {"text": CASES, "paper": PAPER_CASES}
+"""The golden cases of each world with a golden file."""
+
+GOLDEN_FILES = {"text": "sim_cases.json", "paper": "sim_cases_paper.json"}
+"""The golden file of each world (in tests/golden/)."""
+
+
+def world_cell_config(world: str):
+    """The cell configuration of ``world`` (``text``: ``CellConfig()``, the default cell)."""
+    from bayesgrasp.sim.worlds import get_world
+
+    return get_world(world).cell
+
+
 HEADER = (
     "Golden simulated grasp trials (default cell) with their tactile images, eq. 1 results and "
     "truth. Made by '.venv/bin/python tests/golden/make_sim_cases.py tests/golden/sim_cases.json'; "
@@ -155,17 +257,19 @@ MARGIN_FACTOR = 3.0
 """A robust case's tolerance is this many times the largest change its margin runs showed."""
 
 
-def run_cases(cases=CASES, cell_config=None, friction_scale: float = 1.0, nudge_px=(0.0, 0.0)) -> list[dict]:
+def run_cases(
+    cases=CASES, cell_config=None, friction_scale: float = 1.0, nudge_px=(0.0, 0.0), world: str = "text"
+) -> list[dict]:
     """Run every case (grouped by object, one batch each); return the JSON entries.
 
-    ``cell_config`` (default ``CellConfig()``), ``friction_scale`` (multiplies the objects'
+    ``cell_config`` (default: the cell of ``world``; ``text``: ``CellConfig()``), ``friction_scale`` (multiplies the objects'
     sliding friction against the pads) and ``nudge_px`` (added to every grasp's u, v) are for the
     margin runs and for the test that checks the golden test catches a real change."""
     import dataclasses
 
     from bayesgrasp.core.metric import CLASS_NAMES, score_tactile
     from bayesgrasp.core.truth_class import truth_class_of
-    from bayesgrasp.sim import Cell, CellConfig, Grasp
+    from bayesgrasp.sim import Cell, Grasp
     from bayesgrasp.sim.objects.registry import get_object
 
     out: dict[str, dict] = {}
@@ -177,7 +281,7 @@ def run_cases(cases=CASES, cell_config=None, friction_scale: float = 1.0, nudge_
         if friction_scale != 1.0:
             f = model.friction
             model = dataclasses.replace(model, friction=(f[0] * friction_scale, f[1], f[2]))
-        cell = Cell([model], cell_config or CellConfig())
+        cell = Cell([model], cell_config or world_cell_config(world))
         scenes = {}
         for c in group:
             if c[2] not in scenes:
@@ -231,15 +335,15 @@ def _truth_spread(a: dict, b: dict) -> float:
     return worst
 
 
-def margins(base: list[dict], cases=CASES) -> list[dict]:
+def margins(base: list[dict], cases=CASES, world: str = "text") -> list[dict]:
     """Each case's margin against a last-bit change: rerun it with the grasp nudged by each of
     ``NUDGES_PX`` and ``WIDE_NUDGES_PX`` and measure what moves. A case is *robust* when no nudge
     changes its validity, class, fall row or truth class; it then gets tolerances (score, counts,
     truth floats) of ``MARGIN_FACTOR`` times the largest change the ``NUDGES_PX`` runs showed, at
     least the floors. Borderline cases (a
     nudge flips something) are compared bit for bit on the golden file's floating-point path only."""
-    runs = [run_cases(cases, nudge_px=d) for d in NUDGES_PX]
-    wide = [run_cases(cases, nudge_px=d) for d in WIDE_NUDGES_PX]
+    runs = [run_cases(cases, nudge_px=d, world=world) for d in NUDGES_PX]
+    wide = [run_cases(cases, nudge_px=d, world=world) for d in WIDE_NUDGES_PX]
     out = []
     for i, want in enumerate(base):
         moved, d_score, d_count, d_truth = [], 0.0, 0, 0.0
@@ -281,15 +385,19 @@ def margins(base: list[dict], cases=CASES) -> list[dict]:
 def main(argv: list[str]) -> int:
     force = "--force" in argv
     args = [a for a in argv if a != "--force"]
+    world = "text"
+    if len(args) == 3 and args[1] == "--world" and args[2] in WORLD_CASES:
+        world = args[2]
+        args = args[:1]
     if len(args) != 1:
-        print("usage: make_sim_cases.py OUTPUT.json [--force]", file=sys.stderr)
+        print(f"usage: make_sim_cases.py OUTPUT.json [--world {'|'.join(WORLD_CASES)}] [--force]", file=sys.stderr)
         return 2
     import mujoco
 
     from bayesgrasp.core.metric import DEFAULT_CONFIG
-    from bayesgrasp.sim import CellConfig
 
-    cases = run_cases()
+    world_cases = WORLD_CASES[world]
+    cases = run_cases(world_cases, world=world)
     wrong = [
         f"{c['name']}: intended {c['intended_class']}, got {c['expected']['class']}"
         for c in cases
@@ -301,14 +409,15 @@ def main(argv: list[str]) -> int:
         return 1
     from bayesgrasp.core.provenance import float_path
 
-    for c, margin in zip(cases, margins(cases)):
+    for c, margin in zip(cases, margins(cases, world_cases, world)):
         c["margin"] = margin
     doc = {
         "about": HEADER,
+        "world": world,
         "mujoco": mujoco.__version__,
         "float_path": float_path(),
         "metric_config": DEFAULT_CONFIG.to_dict(),
-        "cell_config": CellConfig().to_dict(),
+        "cell_config": world_cell_config(world).to_dict(),
         "cases": cases,
     }
     text = json.dumps(doc, indent=1)
