@@ -105,7 +105,7 @@ class ConsistencyConfig:
     truth: TruthClassConfig = field(default_factory=TruthClassConfig)
     metric: MetricConfig = field(default_factory=MetricConfig)
     twist: TwistMetricConfig = field(default_factory=TwistMetricConfig)
-    world: str = "text"  # the cell of sim/worlds.py the grasps run in
+    world: str = option("text", "the world (sim/worlds.py) the grasps run in: text, paper, harsh", metavar="W")
 
     def __post_init__(self) -> None:
         from bayesgrasp.sim.objects.registry import object_names

@@ -1,6 +1,6 @@
 """Choose the TakkStrip calibration (``TactileConfig.counts_per_n``) against the simulated truth.
 
-    python -m bayesgrasp.benchmarks.tactile_calibration [--preset quick|paper] [--out DIR] [--seed S]
+    python -m bayesgrasp.benchmarks.tactile_calibration [--preset quick|paper] [--world W] [--out DIR] [--seed S]
 
 The eq. 1 metric is fixed (x / 1000, stable when x < 356.7 counts, a fall when a row's total
 drops below 30 % of row 0, failure under 10 counts); what sets how a physical slip maps onto
@@ -205,11 +205,13 @@ def choose(rows: list[dict], max_saturated_fraction: float) -> dict:
     return {**pick, "tied_range": [lo, hi]}
 
 
-def resimulate(rows: list[dict], arr: dict, cpns, n: int) -> dict:
+def resimulate(rows: list[dict], arr: dict, cpns, n: int, world: str = "text") -> dict:
     """Re-run the first ``n`` valid trials of each object with each calibration from scratch
-    (new cell, new scenes from their seeds); count images that differ from the rescaled ones."""
-    from bayesgrasp.sim import Cell, CellConfig, Grasp
+    (new cell of ``world``, new scenes from their seeds); count images that differ from the
+    rescaled ones."""
+    from bayesgrasp.sim import Cell, Grasp
     from bayesgrasp.sim.objects.registry import get_object
+    from bayesgrasp.sim.worlds import get_world
 
     by_obj: dict[str, list[int]] = {}
     for i, r in enumerate(rows):
@@ -217,7 +219,7 @@ def resimulate(rows: list[dict], arr: dict, cpns, n: int) -> dict:
             by_obj.setdefault(r["object"], []).append(i)
     out = {}
     for cpn in cpns:
-        cfg = CellConfig()  # noise-free: the check is of the rescaling, counts = rint(cpn x load)
+        cfg = get_world(world).cell  # noise-free: the check is of the rescaling, counts = rint(cpn x load)
         cfg = dataclasses.replace(cfg, tactile=dataclasses.replace(cfg.tactile, counts_per_n=float(cpn), noise_n=0.0))
         mismatches, checked = 0, 0
         for name, idx in by_obj.items():
@@ -267,10 +269,10 @@ def plot_sweep(path: Path, rows: list[dict], chosen: float, default: float, titl
 def run(
     config: CalibrationConfig, seed: int, out: Path, reference_counts_per_n: float | None = None, progress: bool = True
 ) -> dict:
-    from bayesgrasp.sim import CellConfig
+    from bayesgrasp.sim.worlds import get_world
 
     if reference_counts_per_n is None:
-        reference_counts_per_n = CellConfig().tactile.counts_per_n
+        reference_counts_per_n = get_world(config.trials.world).cell.tactile.counts_per_n
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     rows, extra = collect(config.trials, seed, progress)
@@ -303,6 +305,7 @@ def run(
         arr,
         sorted(set(config.resimulate) | {pick["counts_per_n"], best["counts_per_n"]}),
         config.resimulate_trials,
+        config.trials.world,
     )
     cell_cpn = extra["cell_config"]["tactile"]["counts_per_n"]
     summary = {
@@ -378,7 +381,7 @@ def main(argv: list[str] | None = None) -> int:
     """The command line; --nthread is the trials' ``ConsistencyConfig.nthread``."""
     from bayesgrasp.core.options import ConfigOptions, Parser, run_guarded
 
-    trial_opts = ConfigOptions(ConsistencyConfig, only=("nthread",))
+    trial_opts = ConfigOptions(ConsistencyConfig, only=("nthread", "world"))
     p = Parser(prog=PROG, description=__doc__.split("\n\n")[0])
     p.add_argument("--preset", choices=sorted(PRESETS), default="quick", help="the sweep's sizes")
     p.add_argument("--out", default=None, help="output folder (default results/tactile_calibration/PRESET)")
