@@ -38,3 +38,24 @@ def test_a_trial_that_closed_on_nothing_stops_with_the_full_trials_record(world)
     assert stopped[0] and stopped[1] and not stopped[2], stopped
     assert short[0].n_steps < full[0].n_steps / 3
     assert not full[0].tactile_counts.any() and full[2].tactile_counts.sum() > 100
+
+
+@pytest.mark.slow
+def test_the_window_benchmark_labels_54_candidates_as_the_full_trials_do(tmp_path):
+    """One five-object window (text world, about a minute): identical records, empty closes stopped."""
+    import json
+
+    from bayesgrasp.benchmarks import window_labels
+
+    assert window_labels.main(["--world", "text", "--scenes", "1", "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "window_labels.json").read_text())
+    assert doc["candidates"] == 54 and doc["identical"] == 54 and doc["stopped"] > 0
+
+
+def test_the_window_benchmark_refuses_bad_input(tmp_path, capsys):
+    from bayesgrasp.benchmarks import window_labels
+
+    for args, said in ((["--world", "moon"], "unknown world 'moon'"), (["--scenes", "0"], "--scenes")):
+        assert window_labels.main([*args, "--out", str(tmp_path / "w")]) == 2
+        assert said in capsys.readouterr().err
+    assert not (tmp_path / "w").exists()
