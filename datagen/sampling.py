@@ -21,6 +21,14 @@ Angle (finger line), one of two modes:
 u, v are clipped into the image and every value is rounded to float32 *before* the trial,
 so the stored grasp is exactly the grasp that was run.
 
+``sample_window_grasps`` (scheme ``windows``, issue 22) draws grasps where the policy looks: with
+probability ``p_policy`` one of the 54 candidates of one of the object's GRE windows (the windows
+whose central region holds an object pixel, ``core.window_geometry.target_windows``; the window,
+the 3 x 3 position and the 6 angles uniform), jittered by ``N(0, policy_jitter_px^2)`` in u and v
+and ``N(0, policy_jitter_deg^2)`` in angle; else the authors' draw. Most such candidates lie beside
+the object or across it at a wrong angle, which is what the networks must learn to rank; the
+authors' share keeps the grasps on the object that the paper's dataset holds.
+
 ``sample_pixel_grasps`` is the metric-consistency benchmark's distribution: a pixel uniform
 over the object's pixels (off-centre grasps as likely as their share of the object) and an
 angle uniform in [0, 180) or across the object with a uniform jitter.
@@ -35,7 +43,7 @@ import numpy as np
 
 from bayesgrasp.core.errors import InputError
 
-SCHEMES = ("text", "authors")
+SCHEMES = ("text", "authors", "windows")
 """The grasp samplers (``SamplingConfig.scheme``); a world names one (``sim/worlds.py``)."""
 
 
@@ -48,8 +56,13 @@ class SamplingConfig:
     offset across the object, as a fraction of its half-width. p_uniform_angle: probability
     of a uniform angle. angle_sigma_deg: spread of the "across" angle [deg]. scheme: "text"
     (the distribution above, ``sample_grasps``) or "authors" (``sample_authors_grasps``: the
-    authors' dataset sampler; the fields above are then unused). window_px: the authors'
-    window around the drawn pixel whose principal axis sets the angle [px].
+    authors' dataset sampler; the fields above are then unused) or "windows"
+    (``sample_window_grasps``). window_px: the authors' window around the drawn pixel whose
+    principal axis sets the angle [px]. p_policy: the windows sampler's share of policy
+    candidates (default 0.7: most of the data where the policy ranks, a third on the object as
+    the paper's). policy_jitter_px, policy_jitter_deg: their jitter (default 4 px, a sixth of the
+    25 px grid cell, and 5 deg, a sixth of the 30 deg angle step: between the candidates without
+    blurring which one was meant).
     """
 
     p_around: float = 0.15
@@ -59,9 +72,12 @@ class SamplingConfig:
     angle_sigma_deg: float = 12.0
     scheme: str = "text"
     window_px: float = 40.0
+    p_policy: float = 0.7
+    policy_jitter_px: float = 4.0
+    policy_jitter_deg: float = 5.0
 
     def __post_init__(self) -> None:
-        for name in ("p_around", "p_uniform_angle"):
+        for name in ("p_around", "p_uniform_angle", "p_policy"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and 0.0 <= v <= 1.0):
                 raise InputError(f"sampling {name} must be in [0, 1], got {v!r}")
@@ -69,7 +85,13 @@ class SamplingConfig:
             raise InputError(f"sampling scheme must be one of {', '.join(SCHEMES)}, got {self.scheme!r}")
         if not (isinstance(self.window_px, (int, float)) and 3 <= self.window_px <= 400):
             raise InputError(f"sampling window_px must be in [3, 400] px, got {self.window_px!r}")
-        for name in ("around_margin_px", "lateral_sigma_frac", "angle_sigma_deg"):
+        for name in (
+            "around_margin_px",
+            "lateral_sigma_frac",
+            "angle_sigma_deg",
+            "policy_jitter_px",
+            "policy_jitter_deg",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise InputError(f"sampling {name} must be a finite number >= 0, got {v!r}")
@@ -173,6 +195,35 @@ def sample_authors_grasps(
         else:  # pragma: no cover - a window holds at least the pixel and its neighbours
             major = np.array([1.0, 0.0])
         out[i] = (min(u, width_px - 1), min(v, height_px - 1), angle_of(np.array([-major[1], major[0]])))
+    out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])
+    return out
+
+
+def sample_window_grasps(
+    mask: np.ndarray, label: int, k: int, rng: np.random.Generator, cfg: SamplingConfig, width_px: int, height_px: int
+) -> np.ndarray:
+    """(k, 3) float32 grasps (u_px, v_px, angle_deg) of the ``windows`` scheme (module docstring).
+
+    Per grasp, in this draw order: a uniform number against ``p_policy``; a policy candidate
+    draws the window, the candidate of 54 and three normal jitters (u, v, angle); else the
+    authors' draw (``sample_authors_grasps`` of one grasp, from the same generator)."""
+    from bayesgrasp.core.window_geometry import target_windows, window_candidates, window_origins
+
+    origins = window_origins(mask.shape[1], mask.shape[0])[target_windows(mask, label - 1)]
+    if not len(origins):
+        raise InputError(f"object {label - 1} is not visible in the scene image")
+    out = np.empty((k, 3), dtype=np.float32)
+    for i in range(k):
+        if rng.random() < cfg.p_policy:
+            cand = window_candidates(tuple(origins[int(rng.integers(len(origins)))]))[int(rng.integers(54))]
+            du, dv, da = rng.normal(0.0, 1.0, 3) * (cfg.policy_jitter_px, cfg.policy_jitter_px, cfg.policy_jitter_deg)
+            out[i] = (
+                min(max(cand[0] + du, 0.0), width_px - 1),
+                min(max(cand[1] + dv, 0.0), height_px - 1),
+                (cand[2] + da) % 180.0,
+            )
+        else:
+            out[i] = sample_authors_grasps(mask, label, 1, rng, cfg.window_px, width_px, height_px)[0]
     out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])
     return out
 

@@ -19,7 +19,7 @@ from bayesgrasp.core.errors import InputError, SimulationError
 from bayesgrasp.datagen import schema
 from bayesgrasp.datagen.config import DatagenConfig
 from bayesgrasp.datagen.plan import SceneSpec, ShardSpec
-from bayesgrasp.datagen.sampling import object_frame, sample_authors_grasps, sample_grasps
+from bayesgrasp.datagen.sampling import object_frame, sample_authors_grasps, sample_grasps, sample_window_grasps
 
 MAX_CACHED_CELLS = 16
 """Compiled cells a worker keeps (object combinations; least recently used dropped)."""
@@ -132,6 +132,16 @@ class ShardWorker:
                         sc.n_grasps,
                         sc.grasp_rng(cfg.seed),
                         cfg.sampling.window_px,
+                        cam.width_px,
+                        cam.height_px,
+                    )
+                elif cfg.sampling.scheme == "windows":
+                    uva = sample_window_grasps(
+                        scene.object_mask,
+                        1,
+                        sc.n_grasps,
+                        sc.grasp_rng(cfg.seed),
+                        cfg.sampling,
                         cam.width_px,
                         cam.height_px,
                     )

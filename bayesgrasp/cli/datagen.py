@@ -75,6 +75,14 @@ def configure(p: argparse.ArgumentParser) -> None:
     )
     data_opts.add_to(p, title="dataset (datagen.config.DatagenConfig)")
     add_world_arg(p)
+    p.add_argument(
+        "--sampler",
+        choices=("text", "authors", "windows"),
+        default=None,
+        help="the grasp sampler (default: the world's; datagen/sampling.py): text (ours, along and across the "
+        "object), authors (their data collection's), windows (where the policy looks: 70 %% candidates of the "
+        "object's GRE windows, jittered, 30 %% the authors')",
+    )
     g = p.add_argument_group("user meshes (datagen.config.MeshSpec; see below)")
     g.add_argument(
         "--mesh",
@@ -176,6 +184,10 @@ def run(args: argparse.Namespace) -> int:
     cfg = data_opts.build(
         args, base=lambda **kw: DatagenConfig.in_world(world, **kw), meshes=meshes, randomize=randomize, **extra
     )
+    if args.sampler is not None:
+        import dataclasses
+
+        cfg = dataclasses.replace(cfg, sampling=dataclasses.replace(cfg.sampling, scheme=args.sampler))
     opts = run_opts.build(args, base=RunOptions(workers=_cpu_count()))
     with OutputFolders() as folders:
         out = check_file(args.out, "--out", SUFFIXES, folders)

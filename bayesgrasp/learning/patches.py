@@ -29,15 +29,14 @@ import cv2
 import numpy as np
 
 from bayesgrasp.core.errors import InputError
+from bayesgrasp.core.window_geometry import (  # noqa: F401 - the candidates' geometry, re-exported here
+    ANGLES_DEG,
+    GRID_OFFSETS_PX,
+    window_candidates,
+)
 
 PATCH_PX = 96
 """Side of the square cut around the grasp point in the global image [px] (= mm)."""
-
-GRID_OFFSETS_PX = (24.5, 49.5, 74.5)
-"""Candidate grasp-point offsets inside a 100 px window, both axes [px]."""
-
-ANGLES_DEG = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)
-"""Candidate finger-line angles [deg]; 6 angles cover the 180 deg of a symmetric gripper."""
 
 
 def patch_matrix(u_px: float, v_px: float, angle_deg: float, input_px: int, patch_px: int = PATCH_PX) -> np.ndarray:
@@ -93,13 +92,6 @@ def network_image(rgb: np.ndarray, depth_m: np.ndarray | None, channels: int) ->
         raise InputError(f"depth must be {rgb.shape[:2]} like the rgb image, got {depth_m.shape}")
     height = np.clip(np.rint(height_above_table_mm(depth_m)), 0, 255).astype(np.uint8)
     return np.concatenate([rgb, height[..., None]], axis=2)
-
-
-def window_candidates(origin: tuple[int, int]) -> np.ndarray:
-    """(54, 3) float array of candidate grasps (u, v, angle_deg) in global pixels for a window origin."""
-    x0, y0 = float(origin[0]), float(origin[1])
-    rows = [(x0 + du, y0 + dv, a) for dv in GRID_OFFSETS_PX for du in GRID_OFFSETS_PX for a in ANGLES_DEG]
-    return np.asarray(rows, dtype=np.float64)
 
 
 def extract_patches(image: np.ndarray, grasps: np.ndarray, input_px: int, patch_px: int = PATCH_PX) -> np.ndarray:

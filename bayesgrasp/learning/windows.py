@@ -33,47 +33,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from bayesgrasp.core.errors import InputError
-
-WINDOW_PX = 100
-"""Side of a GRE window [px]."""
-
-WINDOW_STRIDE_PX = (80, 78)
-"""Stride (along u, along v) [px], paper Sec. IV.A."""
-
-CENTRAL_REGION_PX = (12.0, 87.0)
-"""Offsets [px] inside a window (both axes, inclusive) of the region a positive grasp must be in."""
+from bayesgrasp.core.window_geometry import (  # noqa: F401 - defined in the core, re-exported here
+    CENTRAL_REGION_PX,
+    WINDOW_PX,
+    WINDOW_STRIDE_PX,
+    axis_origins,
+    in_central_region,
+    target_windows,
+    window_origins,
+)
 
 POSITIVE, NEGATIVE, EXCLUDED = 1, 0, -1
-
-
-def axis_origins(length_px: int, window_px: int = WINDOW_PX, stride_px: int = 80) -> np.ndarray:
-    """Window origins along one axis: multiples of the stride, the last clamped to the border.
-
-    ``axis_origins(400, 100, 80) -> [0, 80, 160, 240, 300]``;
-    ``axis_origins(300, 100, 78) -> [0, 78, 156, 200]``.
-    """
-    if length_px < window_px:
-        raise InputError(f"image side must be >= the window side {window_px} px, got {length_px}")
-    if stride_px <= 0:
-        raise InputError(f"window stride must be > 0 px, got {stride_px}")
-    last = length_px - window_px
-    origins = list(range(0, last + 1, stride_px))
-    if origins[-1] != last:
-        origins.append(last)
-    return np.asarray(origins, dtype=np.int64)
-
-
-def window_origins(
-    width_px: int = 400,
-    height_px: int = 300,
-    window_px: int = WINDOW_PX,
-    stride_px: tuple[int, int] = WINDOW_STRIDE_PX,
-) -> np.ndarray:
-    """(K, 2) int array of window origins (x0, y0) [px], row-major; K = 20 for the paper's image."""
-    xs = axis_origins(width_px, window_px, stride_px[0])
-    ys = axis_origins(height_px, window_px, stride_px[1])
-    return np.asarray([(x, y) for y in ys for x in xs], dtype=np.int64)
 
 
 def crop_windows(image: np.ndarray, origins: np.ndarray, window_px: int = WINDOW_PX) -> np.ndarray:
@@ -89,16 +59,6 @@ def resize_windows(windows: np.ndarray, input_px: int) -> np.ndarray:
 
     interp = cv2.INTER_AREA if input_px < windows.shape[1] else cv2.INTER_LINEAR
     return np.stack([cv2.resize(w, (input_px, input_px), interpolation=interp) for w in windows])
-
-
-def in_central_region(
-    u_px: np.ndarray, v_px: np.ndarray, origin: tuple[int, int], region: tuple[float, float] = CENTRAL_REGION_PX
-) -> np.ndarray:
-    """Boolean mask: which points (u, v) [px] lie in the central region of the window at ``origin``."""
-    du = np.asarray(u_px, dtype=np.float64) - origin[0]
-    dv = np.asarray(v_px, dtype=np.float64) - origin[1]
-    lo, hi = region
-    return (du >= lo) & (du <= hi) & (dv >= lo) & (dv <= hi)
 
 
 def label_windows(
@@ -126,17 +86,3 @@ def label_windows(
         else:
             labels[k] = EXCLUDED
     return labels
-
-
-def target_windows(object_mask: np.ndarray, k: int) -> np.ndarray:
-    """(20,) bool: the windows whose central region (``windows.in_central_region``, where the
-    candidates lie) holds a pixel of object ``k`` (0-based; mask label ``k + 1``) of the scene's
-    ``object_mask`` (300, 400); if none does, those holding any pixel of it."""
-    mask = np.asarray(object_mask) == k + 1
-    origins = window_origins(mask.shape[1], mask.shape[0])
-    vs, us = np.nonzero(mask)
-    wpx = WINDOW_PX
-    central = np.array([in_central_region(us, vs, tuple(o)).any() for o in origins], dtype=bool)
-    if central.any():
-        return central
-    return np.array([mask[o[1] : o[1] + wpx, o[0] : o[0] + wpx].any() for o in origins], dtype=bool)
