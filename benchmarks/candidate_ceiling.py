@@ -209,6 +209,7 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
     cfg = json.loads(str(bank["config"]))
     names = [str(x) for x in bank["object_names"]]
     rows = []
+    pooled: dict[str, list] = {"p_scg": [], "p_vis": [], "stable": [], "held": []}
     for k in range(len(bank["target"])):
         rgb, cand = bank["rgb"][k], bank["candidates"][k]
         what = [OUTCOMES[i] for i in bank["outcome"][k]]
@@ -216,6 +217,10 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
         depth = bank["depth"][k] if "depth" in bank else None
         p_scg = candidate_probs(scg, rgb, depth, cand)
         p_vis = candidate_probs(vision, rgb, depth, cand)
+        pooled["p_scg"].append(p_scg)
+        pooled["p_vis"].append(p_vis)
+        pooled["stable"].append(ok)
+        pooled["held"].append(np.array([w in ("slippery", "stable") for w in what]))
         idx = {
             "scg_top": int(np.argmax(p_scg)),
             "vision_top": int(np.argmax(p_vis)),
@@ -253,6 +258,7 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
     held = summary["outcomes"]["vision_top"]
     summary["headroom"] = (held["slippery"] + held["falling"]) / len(rows) if rows else float("nan")
     summary["candidate_success_rate"] = float(np.mean([r["n_success"] / 54 for r in rows])) if rows else float("nan")
+    summary["in_window_auc"] = in_window_auc(pooled, models)
     from bayesgrasp.core.provenance import float_path, package_versions
 
     return {
@@ -265,6 +271,36 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
         "package_versions": package_versions(),
         "float_path": float_path(),
     }
+
+
+def in_window_auc(pooled: dict, models: Path | str) -> dict:
+    """How well each network tells the candidates of the chosen windows apart (issue 22): ROC AUC
+    of the vision network's P(held) for "the target held" (slippery or stable) and of the SCG's
+    P(stable) for "stable", over every candidate of every window (pooled) and as the mean over the
+    windows holding both kinds; beside each network's AUC on its dataset's test split (its
+    checkpoint's ``config.json``), which asks the same question of the dataset's grasps."""
+    from bayesgrasp.learning.training import roc_auc
+
+    out = {}
+    for key, net, p_key, label in (
+        ("vision_held", "vision", "p_vis", "held"),
+        ("scg_stable", "scg", "p_scg", "stable"),
+    ):
+        p = [np.asarray(x, dtype=float) for x in pooled[p_key]]
+        y = [np.asarray(x, dtype=bool) for x in pooled[label]]
+        per = [roc_auc(b, a) for a, b in zip(p, y) if 0 < b.sum() < len(b)]
+        test = None
+        cfg_file = Path(models) / net / "config.json"
+        if cfg_file.is_file():
+            test = json.loads(cfg_file.read_text()).get("test", {}).get("auc")
+        pooled_auc = roc_auc(np.concatenate(y), np.concatenate(p)) if y else float("nan")
+        out[key] = {
+            "pooled": pooled_auc if np.isfinite(pooled_auc) else None,
+            "window_mean": float(np.mean(per)) if per else None,
+            "windows_with_both": len(per),
+            "test_split": test,
+        }
+    return out
 
 
 def run(cfg: CeilingConfig, models: Path, progress: bool = True, bank_path: Path | None = None) -> dict:
@@ -297,6 +333,14 @@ def format_lines(doc: dict) -> list[str]:
         lines.append(f"    {m:<11s} " + " / ".join(str(o[k]) for k in OUTCOMES))
     co = s["candidate_outcomes"]
     lines.append("    all candidates " + " / ".join(str(co[k]) for k in OUTCOMES))
+    for key, what in (("vision_held", "vision P(held), target held"), ("scg_stable", "SCG P(stable), stable")):
+        a = s.get("in_window_auc", {}).get(key)
+        if a:
+            num = lambda x: "-" if x is None else f"{x:.2f}"  # noqa: E731
+            lines.append(
+                f"  ROC AUC of {what}: over the windows' candidates {num(a['pooled'])} (mean within a window "
+                f"{num(a['window_mean'])}, {a['windows_with_both']} windows), on its test split {num(a['test_split'])}"
+            )
     lines.append(
         f"  tactile headroom: the vision top held the target but slipped or fell in {100 * s['headroom']:.1f} % "
         "of windows (the most a stability label can add at equal skill otherwise)"

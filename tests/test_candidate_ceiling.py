@@ -15,6 +15,7 @@ from bayesgrasp.benchmarks.candidate_ceiling import (
     PICKS,
     CeilingConfig,
     format_lines,
+    in_window_auc,
     load_bank,
     main,
     outcome,
@@ -70,6 +71,27 @@ def test_every_pick_and_candidate_is_accounted_for(ran):
     assert s["headroom"] == pytest.approx((vt["slippery"] + vt["falling"]) / 2)
     text = "\n".join(format_lines(doc))
     assert "tactile headroom" in text and "all candidates" in text
+
+
+def test_in_window_auc_pools_the_candidates_beside_the_test_split(ran, tmp_path):
+    doc, models = ran[0], ran[1]
+    a = doc["summary"]["in_window_auc"]
+    for key, net in (("vision_held", "vision"), ("scg_stable", "scg")):
+        want = json.loads((models / net / "config.json").read_text())["test"]["auc"]
+        assert a[key]["test_split"] == pytest.approx(want, nan_ok=True)
+        assert a[key]["windows_with_both"] <= 2
+    # the SCG ranks the one stable candidate first (AUC 1), the vision network last (AUC 0)
+    pooled = {
+        "p_scg": [np.array([0.9, 0.1, 0.2]), np.array([0.3, 0.4])],
+        "p_vis": [np.array([0.1, 0.9, 0.8]), np.array([0.5, 0.5])],
+        "stable": [np.array([True, False, False]), np.array([False, False])],
+        "held": [np.array([True, False, False]), np.array([False, False])],
+    }
+    r = in_window_auc(pooled, tmp_path)
+    assert r["scg_stable"]["pooled"] == 1.0 and r["vision_held"]["pooled"] == 0.0
+    assert r["scg_stable"]["window_mean"] == 1.0 and r["scg_stable"]["windows_with_both"] == 1
+    assert r["scg_stable"]["test_split"] is None  # no checkpoints in tmp_path
+    assert "ROC AUC of SCG P(stable)" in "\n".join(format_lines(doc))
 
 
 def test_a_saved_bank_ranks_again_without_simulating(ran, tmp_path, capsys):
