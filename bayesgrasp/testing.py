@@ -1,12 +1,12 @@
 """Helpers for a lab's own tests (pytest): check metric behaviour against recorded expectations.
 
-Record once (``bayesgrasp metric INPUT --record tests/metric_expected.json``, or
+Record once (``bayesgrasp metric INPUT --record metric_expected.json``, or
 ``record_metric``), commit the file, and check it in a test::
 
     from bayesgrasp.testing import assert_metric
 
     def test_our_grasps_keep_their_labels():
-        assert_metric(our_tactile_images(), "tests/metric_expected.json")
+        assert_metric(our_tactile_images(), "metric_expected.json")
 
 ``assert_metric`` fails with the report of every image that moved (index, old and new class
 and score, both tactile images with the changed counts marked) and a one-line summary;

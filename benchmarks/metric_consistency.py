@@ -6,7 +6,7 @@ For N grasps on each known object (paper: 50; ``quick``: 10), each grasp is run 
 shake protocol and then shaken on (``sim/hogan.py``) until the object drops or ``max_time_s``
 (paper: 300 s; ``quick``: 60 s). Per grasp: our score (eq. 1 on the protocol's tactile image),
 Hogan's metric (time survived / max_time_s) and the class the simulator's truth gives
-(``bayesgrasp/truth_class.py``). Written to DIR (default ``results/metric_consistency/PRESET``):
+(``bayesgrasp/core/truth_class.py``). Written to DIR (default ``results/metric_consistency/PRESET``):
 
   grasps.csv         one row per grasp (inputs, truth, both metrics, classes)
   trials.npz         tactile counts, taxel forces [N] and truth arrays (for the calibration)

@@ -10,7 +10,7 @@ extra shaking), keeps each read's weighted taxel loads [N] (``HoganResult.taxel_
 and for every candidate calibration computes the tactile images exactly as the strip would
 (``clip(rint(counts_per_n * load), 0, 1023)`` when noise_n is 0: counts are linear in
 counts_per_n before rounding and clipping, and the physics does not depend on it), scores
-them, and compares the metric's class with the truth class (``bayesgrasp/truth_class.py``).
+them, and compares the metric's class with the truth class (``bayesgrasp/core/truth_class.py``).
 A few calibrations are re-simulated from scratch to check that the rescaled images are the
 simulated ones, bit for bit. With ``noise_n`` > 0 the noise is drawn here (seeded), with the
 strip's distribution but not its draw order.

@@ -43,7 +43,7 @@ Two named configurations (``PROTOCOLS``):
 The four actions are the same in both, and so are the grasp pose and the reads.
 
 ``benchmarks/protocol_agreement.py`` runs both on the same grasps: see
-docs/design-notes/protocol.md for how far their labels agree, and why no faster protocol
+docs/design-notes/speed.md for how far their labels agree, and why no faster protocol
 can agree with the full one better than the full one agrees with itself under a nanometre
 change of the grasp (chaotic borderline grasps).
 

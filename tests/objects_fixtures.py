@@ -1,7 +1,7 @@
 """Fixtures for the object tests: a session-wide hull cache in a temporary folder.
 
 Imported by tests/test_objects.py and tests/test_user_mesh.py (``from objects_fixtures
-import ...``), so no conftest.py is needed. The cache starts empty every session, so the
+import ...``), so no pytest conftest file is needed. The cache starts empty every session, so the
 first build of each CoACD object in a session runs CoACD (about a second each).
 """
 

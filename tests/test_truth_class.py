@@ -1,4 +1,4 @@
-"""Tests of the truth-class rule (bayesgrasp/truth_class.py): pure numpy, no simulation."""
+"""Tests of the truth-class rule (bayesgrasp/core/truth_class.py): pure numpy, no simulation."""
 
 from __future__ import annotations
 

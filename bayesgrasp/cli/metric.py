@@ -68,9 +68,9 @@ missing or malformed expectations file, another image count, another metric conf
 examples:
   bayesgrasp metric images.npy
   bayesgrasp metric vpt_dataset.h5 --json
-  bayesgrasp metric vpt_dataset.h5 --record tests/metric_expected.json
-  bayesgrasp metric vpt_dataset.h5 --expect tests/metric_expected.json
-  bayesgrasp metric vpt_dataset.h5 --expect tests/metric_expected.json --stable-min-score 0.9"""
+  bayesgrasp metric vpt_dataset.h5 --record metric_expected.json
+  bayesgrasp metric vpt_dataset.h5 --expect metric_expected.json
+  bayesgrasp metric vpt_dataset.h5 --expect metric_expected.json --stable-min-score 0.9"""
 
 
 def configure(p: argparse.ArgumentParser) -> None:
