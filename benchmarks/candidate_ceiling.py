@@ -175,11 +175,10 @@ saved before it was kept lack it; they can rank RGB networks only."""
 
 def save_bank(bank: dict, path: Path) -> None:
     """Write ``bank`` as a compressed ``.npz`` (written whole, then renamed)."""
-    path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    with open(tmp, "wb") as fh:
+    from bayesgrasp.core.outputs import atomic_path
+
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         np.savez_compressed(fh, **{k: bank[k] for k in BANK_KEYS + OPTIONAL_BANK_KEYS if k in bank})
-    tmp.replace(path)
 
 
 def load_bank(path: Path) -> dict:
@@ -199,7 +198,7 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
     """Rank every window's candidates with ``scg`` and ``vision`` (``GraspNet``s) and report the
     measures of the module docstring; no simulation. A bank simulated with other networks keeps
     its windows: only the ranking inside them changes (the window choice is the bank's)."""
-    from bayesgrasp.benchmarks.table1 import mcnemar_exact, wilson_interval
+    from bayesgrasp.core.stats import mcnemar_exact, wilson_interval
     from bayesgrasp.policy import candidate_probs
 
     if "depth" not in bank and (scg.channels == 4 or vision.channels == 4):
@@ -325,7 +324,7 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
 
     def body() -> int:
-        from bayesgrasp.core.outputs import OutputFolders, check_dir
+        from bayesgrasp.core.outputs import OutputFolders, atomic_write_text, check_dir
 
         cfg = opts.build(a)
         with OutputFolders() as folders:  # made before the work, removed again if it fails
@@ -335,9 +334,7 @@ def main(argv: list[str] | None = None) -> int:
                 doc = score_bank(load_bank(Path(a.bank)), nets["scg"], nets["vision"], Path(a.models))
             else:
                 doc = run(cfg, Path(a.models), progress=not a.no_progress, bank_path=out / "bank.npz")
-            tmp = out / "candidate_ceiling.json.part"
-            tmp.write_text(json.dumps(doc, indent=2))
-            tmp.replace(out / "candidate_ceiling.json")
+            atomic_write_text(out / "candidate_ceiling.json", json.dumps(doc, indent=2))
         print("\n".join(format_lines(doc)))
         print(f"wrote {out / 'candidate_ceiling.json'}")
         return 0

@@ -34,7 +34,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import json
 import math
 import platform
 import time
@@ -430,29 +429,11 @@ def analyse(rows: list[dict]) -> dict:
 
 
 # ----------------------------------------------------------------------------- outputs
-def _json_default(o):
-    if isinstance(o, (np.integer,)):
-        return int(o)
-    if isinstance(o, (np.floating,)):
-        return float(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    raise TypeError(f"not JSON serializable: {type(o)}")
-
-
-def _clean(o):
-    """NaN -> None, recursively, for strict JSON."""
-    if isinstance(o, float) and not math.isfinite(o):
-        return None
-    if isinstance(o, dict):
-        return {k: _clean(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_clean(v) for v in o]
-    return o
-
-
 def write_json(path: Path, obj) -> None:
-    path.write_text(json.dumps(_clean(json.loads(json.dumps(obj, default=_json_default))), indent=1) + "\n")
+    """``obj`` as strict JSON (``core.outputs.strict_json``), written through a temporary name."""
+    from bayesgrasp.core.outputs import atomic_write_text, strict_json
+
+    atomic_write_text(path, strict_json(obj))
 
 
 def write_csv(path: Path, rows: list[dict]) -> None:

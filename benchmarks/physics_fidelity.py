@@ -52,9 +52,10 @@ from pathlib import Path
 import numpy as np
 
 from bayesgrasp.core.errors import InputError, check_positive
+from bayesgrasp.core.formatting import pct
 from bayesgrasp.core.metric import CLASS_NAMES, score_tactile, score_tactile_twist
 from bayesgrasp.core.options import Parser, run_guarded
-from bayesgrasp.core.outputs import check_dir, staged_dir
+from bayesgrasp.core.outputs import atomic_write_text, check_dir, staged_dir, strict_json
 from bayesgrasp.core.truth_class import truth_class
 
 STABLE = 3
@@ -396,18 +397,6 @@ def analyse(rows: list[dict], config: FidelityConfig) -> dict:
 
 
 # ----------------------------------------------------------------------------- outputs
-def _clean(o):
-    if isinstance(o, float) and not math.isfinite(o):
-        return None
-    if isinstance(o, dict):
-        return {k: _clean(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_clean(v) for v in o]
-    if isinstance(o, np.generic):
-        return _clean(o.item())
-    return o
-
-
 def plot_pivot(path: Path, rows: list[dict], title: str) -> None:
     """Pivot angle against the signed offset from the centre of mass, one panel per object."""
     from matplotlib.figure import Figure
@@ -437,7 +426,7 @@ def plot_pivot(path: Path, rows: list[dict], title: str) -> None:
 
 def write_outputs(out: Path, rows: list[dict], summary: dict, title: str) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(json.dumps(_clean(summary), indent=1) + "\n")
+    atomic_write_text(out / "summary.json", strict_json(summary))
     plain = [{k: v for k, v in r.items() if not k.startswith("_")} for r in rows]
     with (out / "grasps.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(plain[0]) if plain else ["object"])
@@ -457,10 +446,6 @@ def write_outputs(out: Path, rows: list[dict], summary: dict, title: str) -> Non
     plot_pivot(out / "pivot.png", rows, title)
 
 
-def _pct(x) -> str:
-    return "  n/a" if x is None else f"{100 * x:5.1f}"
-
-
 def print_summary(s: dict) -> None:
     print(
         f"valid grasps {s['n_valid']} of {s['n_rows']}; falls {s['falls']['n']} ({100 * s['falls']['share_of_valid']:.1f} %)"
@@ -473,9 +458,9 @@ def print_summary(s: dict) -> None:
         gt, gm = e["gap_points_truth"], e["gap_points_metric"]
         sl, cr = e["centred_slide_mm"]["median"], e["centred_creep_mm_per_s"]["median"]
         print(
-            f"{name:<18}{_pct(e['near_stable_truth']):>7}{_pct(e['far_stable_truth']):>7}"
-            f"{'' if gt is None else f'{gt:.0f}':>7}{_pct(e['near_stable_metric']):>7}{_pct(e['far_stable_metric']):>7}"
-            f"{'' if gm is None else f'{gm:.0f}':>7}{_pct(e['centred_stable_truth']):>7}{e['centred_n']:>4}"
+            f"{name:<18}{pct(e['near_stable_truth'], 1, width=5, missing='  n/a'):>7}{pct(e['far_stable_truth'], 1, width=5, missing='  n/a'):>7}"
+            f"{'' if gt is None else f'{gt:.0f}':>7}{pct(e['near_stable_metric'], 1, width=5, missing='  n/a'):>7}{pct(e['far_stable_metric'], 1, width=5, missing='  n/a'):>7}"
+            f"{'' if gm is None else f'{gm:.0f}':>7}{pct(e['centred_stable_truth'], 1, width=5, missing='  n/a'):>7}{e['centred_n']:>4}"
             f"{'' if sl is None else f'{sl:.2f}':>7}{'' if cr is None else f'{cr:.3f}':>7}  {e['truth_counts']} / {e['metric_counts']}"
         )
     for key in ("metric_eq1", "metric_twist"):

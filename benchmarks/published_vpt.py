@@ -15,7 +15,7 @@ with theirs:
     had the object between the fingers after the lift (not a failure), the share that kept it.
 
 Each share is a binomial proportion k / n [dimensionless, 0..1], given with its Wilson 95 %
-interval (``bayesgrasp.benchmarks.table1.wilson_interval``) for both our grasps and theirs, so
+interval (``bayesgrasp.core.stats.wilson_interval``) for both our grasps and theirs, so
 the difference (ours minus theirs, in percentage points) can be read against the sampling noise
 of both. A share with n = 0 is undefined (null in the JSON, "-" in the table). Whether our share
 lies inside the 95 % interval of the authors' *training labels* is reported for every object
@@ -73,6 +73,7 @@ import numpy as np
 
 from bayesgrasp.core.constants import CLASS_NAMES, N_CLASSES
 from bayesgrasp.core.errors import InputError
+from bayesgrasp.core.formatting import pct
 from bayesgrasp.core.options import Parser, run_guarded
 from bayesgrasp.core.outputs import check_dir, staged_dir
 
@@ -114,7 +115,7 @@ class Share:
 
     @property
     def ci95(self) -> tuple[float, float] | None:
-        from bayesgrasp.benchmarks.table1 import wilson_interval
+        from bayesgrasp.core.stats import wilson_interval
 
         return wilson_interval(self.k, self.n) if self.n else None
 
@@ -409,11 +410,12 @@ def compare(sim_counts: dict, published: Published, where: str = "the dataset") 
 # text and figure
 
 
-def _pct(share: Share | None) -> str:
+def _share_text(share: Share | None) -> str:
+    """ "51.2 % [47.0-55.3]": the share with its 95 % interval; "-" for none."""
     if share is None or share.value is None:
         return "-"
     lo, hi = share.ci95
-    return f"{100 * share.value:.1f} % [{100 * lo:.1f}-{100 * hi:.1f}]"
+    return f"{pct(share.value, 1, suffix=' %')} [{pct(lo, 1)}-{pct(hi, 1)}]"
 
 
 def format_table(comp: Comparison, dataset: str, world, published: Published) -> list[str]:
@@ -444,7 +446,7 @@ def format_table(comp: Comparison, dataset: str, world, published: Published) ->
             inside = row.inside_training_ci95
             diff = row.diff_points
             lines.append(
-                f"  {r.name:<18}{_pct(row.sim):>24}{row.sim.n:>6}{_pct(row.published):>26}"
+                f"  {r.name:<18}{_share_text(row.sim):>24}{row.sim.n:>6}{_share_text(row.published):>26}"
                 f"{'-' if row.published is None else row.published.n:>6}"
                 f"{'-' if diff is None else f'{diff:+.1f}':>10}  {'-' if inside is None else 'yes' if inside else 'no'}"
             )

@@ -39,6 +39,7 @@ from pathlib import Path
 from bayesgrasp.benchmarks.sources import SourceIndex, source_set
 from bayesgrasp.core.constants import CLASS_NAMES
 from bayesgrasp.core.errors import BayesgraspError, InputError, UnknownNameError
+from bayesgrasp.core.formatting import pct
 from bayesgrasp.core.version import package_version
 
 
@@ -387,14 +388,6 @@ def _read_json(path: Path) -> dict:
         return {}
 
 
-def _pct(x) -> str:
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return "-"
-    return "-" if x != x else f"{100 * x:.0f} %"
-
-
 def _num(x) -> str:
     try:
         x = float(x)
@@ -443,11 +436,13 @@ def ceiling_lines(ceiling: Path | None, models: Path, seed: int = 0) -> list[str
         if not s:
             continue
         parts = [
-            f"{m.replace('_', ' ')} {_pct(s[m]['rate'])} [{100 * s[m]['wilson'][0]:.0f}-{100 * s[m]['wilson'][1]:.0f}]"
+            f"{m.replace('_', ' ')} {pct(s[m]['rate'], suffix=' %')} [{100 * s[m]['wilson'][0]:.0f}-{100 * s[m]['wilson'][1]:.0f}]"
             for m in MEASURES
         ]
         lines.append(
-            f"- {set_name} set, {s['best']['n']} scenes: " + ", ".join(parts) + f"; headroom {_pct(s['headroom'])}"
+            f"- {set_name} set, {s['best']['n']} scenes: "
+            + ", ".join(parts)
+            + f"; headroom {pct(s['headroom'], suffix=' %')}"
         )
     lines.append("")
     return lines
@@ -479,12 +474,12 @@ def write_report(
     ]
     paired = _read_json(t1 / "table1_paired.json") if (t1 / "table1_paired.json").exists() else []
     if isinstance(paired, list) and paired:
-        from bayesgrasp.benchmarks.table1 import ALPHA
+        from bayesgrasp.core.stats import ALPHA
 
         for d in paired:
             lines.append(
-                f"- {d['set_name']} set, {d['policy']} vs {d['against']}: {_pct(d['rate_policy'])} vs "
-                f"{_pct(d['rate_against'])} on {d['n_pairs']} paired scenes (only {d['policy']}: {d['only_policy']}, "
+                f"- {d['set_name']} set, {d['policy']} vs {d['against']}: {pct(d['rate_policy'], suffix=' %')} vs "
+                f"{pct(d['rate_against'], suffix=' %')} on {d['n_pairs']} paired scenes (only {d['policy']}: {d['only_policy']}, "
                 f"only {d['against']}: {d['only_against']}), McNemar exact p = {d['p_value']:.3g}: "
                 f"**{d['verdict']}** at {ALPHA}"
             )
@@ -538,34 +533,34 @@ def write_report(
     ]
     t = rep.get("test") or {}
     lines.append(
-        f"| known objects, train | {_pct(rep.get('train_accuracy'))} | | | | {rep.get('n_train', '')} | "
-        f"{_pct(ref.get('known_objects', {}).get('train'))} |"
+        f"| known objects, train | {pct(rep.get('train_accuracy'), suffix=' %')} | | | | {rep.get('n_train', '')} | "
+        f"{pct(ref.get('known_objects', {}).get('train'), suffix=' %')} |"
     )
     lines.append(
-        f"| known objects, test | {_pct(rep.get('test_accuracy'))} | {_num(t.get('balanced_accuracy'))} | "
-        f"{_num(t.get('auc'))} | {_pct(t.get('majority_accuracy'))} | {rep.get('n_test', '')} | "
-        f"{_pct(ref.get('known_objects', {}).get('test'))} |"
+        f"| known objects, test | {pct(rep.get('test_accuracy'), suffix=' %')} | {_num(t.get('balanced_accuracy'))} | "
+        f"{_num(t.get('auc'))} | {pct(t.get('majority_accuracy'), suffix=' %')} | {rep.get('n_test', '')} | "
+        f"{pct(ref.get('known_objects', {}).get('test'), suffix=' %')} |"
     )
     for h in rep.get("holdout") or []:
         obj = h.get("object_name")
         lines.append(
-            f"| held out: {obj} | {_pct(h.get('test_accuracy'))} | {_num(h.get('balanced_accuracy'))} | "
-            f"{_num(h.get('auc'))} | {_pct(h.get('majority_accuracy'))} | {h.get('n_test', '')} | {_pct(loo.get(obj))} |"
+            f"| held out: {obj} | {pct(h.get('test_accuracy'), suffix=' %')} | {_num(h.get('balanced_accuracy'))} | "
+            f"{_num(h.get('auc'))} | {pct(h.get('majority_accuracy'), suffix=' %')} | {h.get('n_test', '')} | {pct(loo.get(obj), suffix=' %')} |"
         )
     if rep.get("holdout"):
         lines.append(
-            f"| **leave-one-out mean** | {_pct(rep.get('holdout_mean'))} | {_num(rep.get('holdout_balanced_mean'))} | "
-            f"{_num(rep.get('holdout_auc_mean'))} | {_pct(rep.get('holdout_majority_mean'))} | | "
-            f"{_pct(rep.get('paper_holdout_mean'))} |"
+            f"| **leave-one-out mean** | {pct(rep.get('holdout_mean'), suffix=' %')} | {_num(rep.get('holdout_balanced_mean'))} | "
+            f"{_num(rep.get('holdout_auc_mean'))} | {pct(rep.get('holdout_majority_mean'), suffix=' %')} | | "
+            f"{pct(rep.get('paper_holdout_mean'), suffix=' %')} |"
         )
     lines.append("")
     for m in ("vision", "gre"):
         r = _read_json(evals[m] / "report.json")
         tt = r.get("test") or {}
         lines.append(
-            f"{m}: known-split train {_pct(r.get('train_accuracy'))}, test {_pct(r.get('test_accuracy'))} "
+            f"{m}: known-split train {pct(r.get('train_accuracy'), suffix=' %')}, test {pct(r.get('test_accuracy'), suffix=' %')} "
             f"(balanced {_num(tt.get('balanced_accuracy'))}, AUC {_num(tt.get('auc'))}, majority "
-            f"{_pct(tt.get('majority_accuracy'))}; the paper gives none)."
+            f"{pct(tt.get('majority_accuracy'), suffix=' %')}; the paper gives none)."
         )
     lines.append("")
     for m in ("scg", "vision", "gre"):
@@ -614,14 +609,14 @@ def write_report(
         "states (What is deterministic where).",
         "",
     ]
-    path = out / "report.md"
-    tmp = out / "report.md.part"
-    tmp.write_text("\n".join(lines))
-    tmp.replace(path)
-    (out / "reproduce_config.json").write_text(
+    from bayesgrasp.core.outputs import atomic_write_text
+
+    path = atomic_write_text(out / "report.md", "\n".join(lines))
+    atomic_write_text(
+        out / "reproduce_config.json",
         json.dumps(
             {"preset": p.to_dict(), "seed": seed, "bayesgrasp_version": package_version(), "stage_keys": keys}, indent=2
-        )
+        ),
     )
     return path
 

@@ -48,7 +48,10 @@ import numpy as np
 
 from bayesgrasp.core.constants import STABLE_MIN_SCORE
 from bayesgrasp.core.errors import InputError, UnknownNameError, check_count, check_range
+from bayesgrasp.core.formatting import pct
 from bayesgrasp.core.options import option
+from bayesgrasp.core.outputs import atomic_path, atomic_write_text
+from bayesgrasp.core.stats import PairedTest, mcnemar_exact, wilson_interval
 
 PAPER_POLICIES = ("vision_based", "bayesian")
 BETTER_POLICIES = ("bayesian_best",)
@@ -61,8 +64,6 @@ REFERENCE_POLICIES = ("random", "heuristic", "oracle")
 ALL_POLICIES = PAPER_POLICIES + BETTER_POLICIES + REFERENCE_POLICIES
 PAIRED = (("bayesian", "vision_based"), ("bayesian_best", "vision_based"))
 """(policy, against) of the paired tests, each on the scenes where both made a valid attempt."""
-ALPHA = 0.05
-"""Level of the paired test's verdict."""
 SETS = ("known", "novel")
 SUCCESS_SCORE = STABLE_MIN_SCORE  # Sec. V.D: success is an eq. 1 score > 0.85
 MAX_ATTEMPTS = 1000
@@ -70,119 +71,6 @@ MAX_ATTEMPTS = 1000
 S_PER_ATTEMPT = 0.5
 """Rough wall time of one attempt (policy, trial, attribution) on the 2-core development
 machine [s], for the estimate in the bound's message."""
-
-
-def mcnemar_exact(b: int, c: int) -> float:
-    """Two-sided exact McNemar p-value for ``b`` pairs where only the first policy succeeded and
-    ``c`` where only the second did: the binomial test of b against b + c trials at 1/2
-    (the concordant pairs carry no information on the difference). 1.0 when b + c = 0."""
-    from scipy.stats import binomtest
-
-    if b < 0 or c < 0:
-        raise ValueError(f"discordant counts must be >= 0, got {b}, {c}")
-    if b + c == 0:
-        return 1.0
-    return float(binomtest(int(b), int(b + c), 0.5).pvalue)
-
-
-@dataclass(frozen=True)
-class PairedTest:
-    """``policy`` against ``against`` on the scenes of ``set_name`` where both made a valid attempt.
-
-    ``only_policy`` / ``only_against``: pairs where only that one succeeded; ``both`` / ``neither``
-    the concordant ones. ``verdict``: "better" or "worse" when ``p_value`` < ``ALPHA``, else
-    "undecided".
-    """
-
-    set_name: str
-    policy: str
-    against: str
-    n_pairs: int
-    both: int
-    only_policy: int
-    only_against: int
-    neither: int
-    p_value: float
-    against_held_unstable: int = 0
-    """Pairs in which ``against`` failed by holding its object without stability (it slipped or
-    fell): the most scenes a stability label could win back from it, everything else equal."""
-
-    @property
-    def headroom(self) -> float:
-        """``against_held_unstable`` as a fraction of the pairs."""
-        return self.against_held_unstable / self.n_pairs if self.n_pairs else float("nan")
-
-    @property
-    def pairs_needed(self) -> float:
-        """Paired scenes a McNemar test at ``ALPHA`` needs for 80 % power to detect a gain of
-        ``headroom`` (the policy winning back every held-but-unstable failure of ``against``) with
-        the discordant share observed here: Connor's (1987) approximation
-        n = (z_{1-a/2} sqrt(psi) + z_{0.8} sqrt(psi - d^2))^2 / d^2, d = headroom, psi = the
-        discordant share (at least d). Infinite when there is no headroom."""
-        from scipy.stats import norm
-
-        d = self.headroom
-        if not self.n_pairs or d <= 0:
-            return float("inf")
-        psi = max((self.only_policy + self.only_against) / self.n_pairs, d)
-        za, zb = norm.ppf(1 - ALPHA / 2), norm.ppf(0.8)
-        return float(np.ceil((za * np.sqrt(psi) + zb * np.sqrt(max(psi - d * d, 0.0))) ** 2 / (d * d)))
-
-    def headroom_line(self) -> str:
-        n = self.pairs_needed
-        need = "no gain is possible" if not np.isfinite(n) else f"about {n:.0f} paired scenes for 80 % power"
-        return (
-            f"{self.set_name} set: {self.against} held the target but slipped or fell in {self.against_held_unstable} "
-            f"of {self.n_pairs} scenes (headroom {_pct(self.headroom)} %): a stability label that won back all of "
-            f"them, other discordant scenes as here, needs {need}"
-        )
-
-    @property
-    def rate_policy(self) -> float:
-        return (self.both + self.only_policy) / self.n_pairs if self.n_pairs else float("nan")
-
-    @property
-    def rate_against(self) -> float:
-        return (self.both + self.only_against) / self.n_pairs if self.n_pairs else float("nan")
-
-    @property
-    def verdict(self) -> str:
-        if self.p_value < ALPHA and self.only_policy != self.only_against:
-            return "better" if self.only_policy > self.only_against else "worse"
-        return "undecided"
-
-    def line(self) -> str:
-        return (
-            f"{self.set_name} set: {self.policy} {_pct(self.rate_policy)} % vs {self.against} "
-            f"{_pct(self.rate_against)} % on the same {self.n_pairs} scenes; only {self.policy} succeeded in "
-            f"{self.only_policy}, only {self.against} in {self.only_against}; McNemar exact p = {self.p_value:.3g}: "
-            f"**{self.verdict}** at {ALPHA}"
-        )
-
-    def to_dict(self) -> dict:
-        return {
-            **dataclasses.asdict(self),
-            "rate_policy": self.rate_policy,
-            "rate_against": self.rate_against,
-            "verdict": self.verdict,
-            "headroom": self.headroom,
-            "pairs_needed": self.pairs_needed if np.isfinite(self.pairs_needed) else None,
-        }
-
-
-def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """Wilson score interval for a binomial proportion (95 % by default); (nan, nan) for n = 0."""
-    if n == 0:
-        return float("nan"), float("nan")
-    if not 0 <= successes <= n:
-        raise ValueError(f"successes must be in [0, {n}], got {successes}")
-    p = successes / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    lo = 0.0 if successes == 0 else max(0.0, centre - half)
-    hi = 1.0 if successes == n else min(1.0, centre + half)
-    return lo, hi
 
 
 @dataclass(frozen=True)
@@ -654,10 +542,6 @@ def summary_rows(result: Table1Result) -> list[dict]:
     return rows
 
 
-def _pct(x: float) -> str:
-    return "-" if not np.isfinite(x) else f"{100 * x:.0f}"
-
-
 def markdown_table(result: Table1Result) -> str:
     rows = summary_rows(result)
     pols = result.config.policies
@@ -679,9 +563,7 @@ def markdown_table(result: Table1Result) -> str:
             cells = [obj if obj != "average" else "**average**"]
             for p in pols:
                 x = r[p]
-                cells.append(
-                    f"{_pct(x['rate'])} [{_pct(x['wilson_low'])}-{_pct(x['wilson_high'])}] (n={x['attempts']})"
-                )
+                cells.append(f"{pct(x['rate'])} [{pct(x['wilson_low'])}-{pct(x['wilson_high'])}] (n={x['attempts']})")
             if "bayesian" in pols and "vision_based" in pols:
                 b, vb = r["bayesian"]["rate"], r["vision_based"]["rate"]
                 imp = (b / vb - 1) if np.isfinite(b) and np.isfinite(vb) and vb > 0 else float("nan")
@@ -690,8 +572,8 @@ def markdown_table(result: Table1Result) -> str:
                 mark = "" if not np.isfinite(imp) or imp > 0 else " (no gain)"
                 cells += [
                     "-" if not np.isfinite(imp) else f"{100 * imp:+.0f} %{mark}",
-                    _pct(pv),
-                    _pct(pb),
+                    pct(pv),
+                    pct(pb),
                     "-" if not np.isfinite(pimp) else f"{100 * pimp:+.0f} %",
                 ]
             lines.append("| " + " | ".join(cells) + " |")
@@ -738,15 +620,13 @@ def markdown_table(result: Table1Result) -> str:
 
 
 def bar_chart(result: Table1Result, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     rows = summary_rows(result)
     pols = result.config.policies
     sets = list(result.objects)
-    fig, axes = plt.subplots(len(sets), 1, figsize=(12, 3.6 * len(sets)), squeeze=False)
+    fig = Figure(figsize=(12, 3.6 * len(sets)))
+    axes = fig.subplots(len(sets), 1, squeeze=False)
     colours = {
         "vision_based": "#9e9e9e",
         "bayesian": "#1f77b4",
@@ -782,16 +662,8 @@ def bar_chart(result: Table1Result, path: Path) -> None:
         ax.set_title(f"Table I in simulation: {set_name} objects (bars: 95 % Wilson intervals; black ticks: paper)")
         ax.legend(ncol=len(pols) + 1, fontsize=8, loc="upper left")
     fig.tight_layout()
-    tmp = path.with_name(path.stem + ".part.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
-
-
-def _atomic_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text)
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
 
 
 def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None) -> dict[str, Path]:
@@ -802,7 +674,7 @@ def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None
         k: out_dir / f"table1{k}"
         for k in (".csv", ".md", ".png", "_attempts.csv", "_config.json", "_paired.json", "_outcomes.png")
     }
-    _atomic_text(paths["_paired.json"], json.dumps([t.to_dict() for t in result.paired_tests()], indent=2))
+    atomic_write_text(paths["_paired.json"], json.dumps([t.to_dict() for t in result.paired_tests()], indent=2))
     rows = summary_rows(result)
     import io
 
@@ -810,15 +682,15 @@ def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None
     w = csv.DictWriter(buf, fieldnames=list(rows[0]))
     w.writeheader()
     w.writerows(rows)
-    _atomic_text(paths[".csv"], buf.getvalue())
+    atomic_write_text(paths[".csv"], buf.getvalue())
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=[f.name for f in dataclasses.fields(Attempt)])
     w.writeheader()
     w.writerows(dataclasses.asdict(a) for a in result.attempts)
-    _atomic_text(paths["_attempts.csv"], buf.getvalue())
+    atomic_write_text(paths["_attempts.csv"], buf.getvalue())
     from bayesgrasp.benchmarks import attempt_outcomes
 
-    _atomic_text(
+    atomic_write_text(
         paths[".md"],
         "# Table I in simulation\n\n" + markdown_table(result) + "\n" + attempt_outcomes.markdown(result.attempts),
     )
@@ -835,5 +707,5 @@ def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None
         "float_path": float_path(),
         **(extra or {}),
     }
-    _atomic_text(paths["_config.json"], json.dumps(meta, indent=2))
+    atomic_write_text(paths["_config.json"], json.dumps(meta, indent=2))
     return paths

@@ -254,10 +254,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def print_result(r, cfg, out: Path) -> None:
+    from bayesgrasp.core.formatting import pct
+
     sec = sum(h.seconds for h in r.history) / max(1, len(r.history))
     print(f"{r.model.kind}: {r.model.backbone_name} ({cfg.arch}, {r.model.input_px} px), weights: {r.weights_source}")
     print(f"split {_split(r)}: {r.n_train} train / {r.n_test} test samples; {len(r.history)} epochs, {sec:.2f} s/epoch")
-    print(f"accuracy: train {_pct(r.train_accuracy)}, test {_pct(r.test_accuracy)}")
+    print(f"accuracy: train {pct(r.train_accuracy, 1, suffix=' %')}, test {pct(r.test_accuracy, 1, suffix=' %')}")
     print(f"wrote {out / r.checkpoint.name}, config.json, history.csv, history.png in {out}")
 
 
@@ -265,7 +267,3 @@ def _split(r) -> str:
     from bayesgrasp.learning.training import split_name
 
     return split_name(r.model.kind, r.holdout_object)
-
-
-def _pct(x: float) -> str:
-    return "-" if x != x else f"{100 * x:.1f} %"

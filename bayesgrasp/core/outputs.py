@@ -11,13 +11,17 @@ Every command that writes uses these, so that
   same folder and renamed when complete (``atomic_path``), and a folder of results is made in
   a temporary sibling folder and moved into place when complete (``staged_dir``);
 - an OS error while writing (permission, read-only file system, no space left) reads as one
-  line naming the path and the cause (``os_error_line``).
+  line naming the path and the cause (``os_error_line``);
+- JSON is strict (``json_safe``, ``strict_json``): NaN and infinities are written as null, NumPy
+  numbers and arrays as plain numbers and lists.
 """
 
 from __future__ import annotations
 
 import contextlib
 import errno
+import json
+import math
 import os
 import shutil
 import tempfile
@@ -179,6 +183,34 @@ def atomic_write_text(final: str | Path, text: str) -> Path:
     with atomic_path(final) as tmp:
         tmp.write_text(text)
     return Path(final)
+
+
+def json_safe(o: object) -> object:
+    """``o`` as plain JSON data, recursively: NaN and infinities become None (strict JSON has
+    neither), NumPy scalars and arrays Python numbers and lists, tuples lists, dictionary keys
+    strings (as ``json.dumps`` writes them); TypeError for anything else JSON cannot hold."""
+    if isinstance(o, dict):
+        return {_json_key(k): json_safe(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [json_safe(v) for v in o]
+    if hasattr(o, "tolist") and type(o).__module__ == "numpy":  # NumPy arrays and scalars
+        return json_safe(o.tolist())
+    if isinstance(o, float):
+        return float(o) if math.isfinite(o) else None
+    if o is None or isinstance(o, (str, int, bool)):
+        return o
+    raise TypeError(f"not JSON serializable: {type(o)}")
+
+
+def _json_key(k: object) -> str:
+    if hasattr(k, "item") and type(k).__module__ == "numpy":
+        k = k.item()
+    return k if isinstance(k, str) else json.dumps(k)
+
+
+def strict_json(o: object, indent: int | None = 1) -> str:
+    """``json_safe(o)`` as JSON text with a final newline."""
+    return json.dumps(json_safe(o), indent=indent, allow_nan=False) + "\n"
 
 
 def _merge_into(src: Path, dst: Path) -> None:

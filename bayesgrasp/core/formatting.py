@@ -1,0 +1,18 @@
+"""Numbers as text: the one percentage formatter of the reports and command outputs (issue 26)."""
+
+from __future__ import annotations
+
+import math
+
+
+def pct(x: object, digits: int = 0, *, suffix: str = "", width: int = 0, missing: str = "-") -> str:
+    """``100 x`` with ``digits`` decimals, right-aligned in ``width`` characters, then ``suffix``
+    (``pct(0.512, 1, suffix=" %")`` is ``"51.2 %"``); ``missing`` for None, NaN, an infinity or
+    anything that is not a number."""
+    try:
+        v = float(x)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return missing
+    if not math.isfinite(v):
+        return missing
+    return f"{100 * v:{width}.{digits}f}{suffix}"
