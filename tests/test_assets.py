@@ -30,7 +30,19 @@ def test_exported_cell_loads_in_mujoco_with_the_pad_pairs():
     m = mujoco.MjModel.from_xml_path(str(ASSETS / "cell_box.xml"))
     assert m.nu == 13  # 6 position + 6 velocity servos + the grip servo
     assert m.npair == (18 + 15) * 2  # (18 strip + 15 pad contact elements) x (table, box)
-    assert m.camera("top").id >= 0 and m.sensor("tactile_pad").id >= 0
+    # the exported top camera is the one the images come from: above the workspace centre,
+    # looking straight down, with the field of view of the 400 x 300 px, 924 px focal-length image
+    from bayesgrasp.sim.camera import CameraConfig
+
+    cam, cfg = m.camera("top"), CameraConfig()
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    assert np.allclose(d.cam_xpos[cam.id][:2], cfg.center_xy_m)
+    assert np.allclose(d.cam_xmat[cam.id].reshape(3, 3)[:, 2], [0.0, 0.0, 1.0])  # looks along -z: down
+    assert abs(m.cam_fovy[cam.id] - cfg.fovy_deg) < 1e-3
+    # the contact sensor the strip is read from, on the left pad
+    sensor = m.sensor("tactile_pad")
+    assert sensor.type[0] == mujoco.mjtSensor.mjSENS_CONTACT
 
 
 def test_exported_meshes_have_the_objects_size():

@@ -200,24 +200,68 @@ CTRL_C_BOUND_S = 5.0
 (the workers used to finish their shard: 10.7 s); the measured figure (0.5 s) is in the README."""
 
 
+MARK = "test: the known point is reached"
+"""The line a child started by ``_bayesgrasp_at`` writes to stderr at the point the test names."""
+
+AT_POINT = """
+import sys, time
+import {module} as mod
+from bayesgrasp.cli import main
+
+real = getattr(mod, {name!r})
+reached = []
+
+
+def at_point(*args, **kw):
+    out = real(*args, **kw)
+    if not reached:
+        reached.append(True)
+        print({mark!r}, file=sys.stderr, flush=True)
+        while {hold}:  # the run waits here until the signal, so it cannot end before it
+            time.sleep(0.05)
+    return out
+
+
+setattr(mod, {name!r}, at_point)
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def _bayesgrasp_at(module: str, name: str, hold: bool, *args: str, cwd: Path) -> tuple[subprocess.Popen, list[str]]:
+    """``bayesgrasp ARGS`` in a child that writes ``MARK`` to stderr once ``module.name`` has first
+    returned (and, with ``hold``, waits there): the test signals at that known point, never on a
+    timer. Returns once the mark is read, with the stderr lines before it."""
+    code = AT_POINT.format(module=module, name=name, mark=MARK, hold=hold)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code, *args],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, so the SIGINT reaches the workers too
+        preexec_fn=_default_sigint,
+    )
+    lines: list[str] = []
+
+    def marked() -> bool:
+        lines.append(proc.stderr.readline())
+        return lines[-1] == MARK + "\n"
+
+    _wait_for(marked, proc, 300)
+    return proc, lines[:-1]
+
+
 def test_ctrl_c_in_datagen_stops_the_workers_keeps_the_shards_and_resumes_to_the_same_file(tmp_path):
     args = ["datagen", "--objects", "screw", "--grasps-per-object", "24", "--grasps-per-scene", "2"]
     args += ["--scenes-per-shard", "1", "--workers", "2", "--no-progress", "--out", "d.h5"]
     (tmp_path / "run").mkdir()
-    proc = _bayesgrasp(*args, cwd=tmp_path / "run")  # 12 shards
+    # A known point, not a race: the parent holds once the first shard is on disk (12 shards in
+    # all), so the run is still going when the SIGINT comes; its workers are mid-shard.
+    proc, _ = _bayesgrasp_at("bayesgrasp.datagen.shards", "write_shard", True, *args, cwd=tmp_path / "run")
     shards = tmp_path / "run" / "d.h5.shards"
-    _wait_for(lambda: shards.is_dir() and any(shards.glob("shard_*.h5")), proc, 300)
-    # A known point, not a race: the whole process group is frozen once the first shard is on disk
-    # (this process and its worker, each mid-shard), the SIGINT is sent while it is stopped and
-    # taken the moment it continues.
-    os.killpg(proc.pid, signal.SIGSTOP)
-    try:
-        assert proc.poll() is None, "the run ended before it could be interrupted"
-        n_kept = len(list(shards.glob("shard_*.h5")))
-        assert n_kept < 12
-        os.killpg(proc.pid, signal.SIGINT)
-    finally:
-        os.killpg(proc.pid, signal.SIGCONT)
+    n_kept = len(list(shards.glob("shard_*.h5")))
+    assert 1 <= n_kept < 12
+    os.killpg(proc.pid, signal.SIGINT)
     t0 = time.monotonic()
     try:
         _, err = proc.communicate(timeout=120)
@@ -252,16 +296,13 @@ def test_ctrl_c_in_train_writes_nothing(tmp_path):
     write_synthetic_vpt(tmp_path / "vpt.h5", n_scenes=4, grasps_per_scene=8)
     args = ["train", "--data", "vpt.h5", "--model", "scg", "--quick", "--epochs", "5000", "--patience", "0"]
     args += ["--no-progress"]  # no early stopping: it trains until interrupted
-    proc = _bayesgrasp(*args, "--out", "runs/scg", cwd=tmp_path)
-    lines: list[str] = []
-
-    def started() -> bool:  # the estimate line comes right before the training starts
-        lines.append(proc.stderr.readline())
-        return lines[-1].startswith("estimate:")
-
-    _wait_for(started, proc, 300)
-    assert "5000 epochs x " in lines[-1] and " min on CPU (2 cores)" in lines[-1]
-    time.sleep(2)
+    # the known point: the first epoch's figures are computed (training is under way; 5000 epochs
+    # cannot end before the signal)
+    proc, lines = _bayesgrasp_at(
+        "bayesgrasp.learning.training", "classification_figures", False, *args, "--out", "runs/scg", cwd=tmp_path
+    )
+    (estimate,) = [line for line in lines if line.startswith("estimate:")]
+    assert "5000 epochs x " in estimate and " min on CPU (2 cores)" in estimate
     rc, _, err = _interrupt(proc)
     assert rc == 130, err
     assert (

@@ -120,8 +120,13 @@ def test_report_numbers_match_the_stage_outputs(tiny_run):
     assert {(d["set_name"], d["policy"]) for d in paired} == {
         (s, p) for s in ("known", "novel") for p in ("bayesian", "bayesian_best")
     }
-    for d in paired:
-        assert d["verdict"] in ("better", "worse", "undecided")
+    from bayesgrasp.core.stats import mcnemar_exact
+
+    for d in paired:  # the counts add up, and the p-value and verdict are the ones they give
+        assert d["both"] + d["only_policy"] + d["only_against"] + d["neither"] == d["n_pairs"] > 0
+        assert d["p_value"] == mcnemar_exact(d["only_policy"], d["only_against"])
+        b, c = d["only_policy"], d["only_against"]
+        assert d["verdict"] == ("undecided" if d["p_value"] >= 0.05 or b == c else "better" if b > c else "worse")
         assert f"McNemar exact p = {d['p_value']:.3g}: **{d['verdict']}** at 0.05" in report
     rho = json.loads((out / "metric/summary.json").read_text())["spearman_rho"]  # None: undefined (NaN)
     rho_txt = "-" if rho is None else f"{rho:.3f}"

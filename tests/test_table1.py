@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from bayesgrasp.benchmarks.table1 import (
+    SUCCESS_SCORE,
     Attempt,
     Table1Config,
     Table1Result,
@@ -97,7 +98,9 @@ def test_every_object_gets_its_attempts_and_outputs_agree(tiny):
     for obj in res.objects["known"]:
         for p in cfg.policies:
             r = next(x for x in rows if x["object"] == obj and x["policy"] == p)
-            assert r["attempts"] == 1 and r["successes"] in (0, 1)
+            (a,) = res.scored("known", p, obj)  # targeted: success is a stable score on the target
+            assert r["attempts"] == 1 and r["successes"] == int(a.success)
+            assert a.success == (a.score > SUCCESS_SCORE and a.grasped_object == obj)
             assert r["wilson_low"] <= r["rate"] <= r["wilson_high"]
     with open(paths[".csv"]) as fh:
         csv_rows = list(csv.DictReader(fh))
@@ -110,12 +113,18 @@ def test_every_object_gets_its_attempts_and_outputs_agree(tiny):
     meta = json.loads(paths["_config.json"].read_text())
     assert meta["config"]["seed"] == 7 and "mujoco" in meta["package_versions"]
     # the oracle's attempt is the best of its candidates, which include the heuristic grasp
+    # (and the random policy's grasp) on the same scene: never below either
     by = {(a.scene, a.policy): a for a in res.attempts}
-    for (scene, pol), a in by.items():
-        if pol == "oracle" and (scene, "heuristic") in by:
-            h = by[(scene, "heuristic")]
-            if a.valid and h.valid:
-                assert a.score >= h.score - 1e-9
+    scenes = sorted({s for s, p in by if p == "oracle"})
+    assert scenes and all((s, "heuristic") in by and (s, "random") in by for s in scenes)
+    compared = 0
+    for s in scenes:
+        o = by[(s, "oracle")]
+        for other in (by[(s, "heuristic")], by[(s, "random")]):
+            if o.valid and other.valid:
+                assert o.score >= other.score
+                compared += 1
+    assert compared >= len(scenes)  # most attempts are valid: the check is not vacuous
 
 
 def test_same_seed_reproduces_the_table_exactly(tiny):
@@ -123,6 +132,45 @@ def test_same_seed_reproduces_the_table_exactly(tiny):
     again = run_table1(cfg, progress=False)
     as_json = [json.dumps(dataclasses.asdict(a)) for a in res.attempts]  # NaN scores compare equal here
     assert [json.dumps(dataclasses.asdict(a)) for a in again.attempts] == as_json
+
+
+def test_run_table1_end_to_end_with_stub_learned_policies(tmp_path):
+    """The learned policies' path without networks: stubs in their place, real (tiny) simulation."""
+    from bayesgrasp.learning.windows import WINDOW_PX, window_origins
+
+    origins = window_origins(400, 300)
+    calls: list[tuple[str, np.ndarray]] = []
+
+    def stub(name: str, angle_deg: float):
+        def grasp(rgb, rng, allowed, depth):
+            assert rgb.shape == (300, 400, 3) and depth.shape == (300, 400)
+            calls.append((name, allowed.copy()))
+            u0, v0 = origins[int(np.flatnonzero(allowed)[0])]  # the first window that shows the target
+            return float(u0 + WINDOW_PX / 2), float(v0 + WINDOW_PX / 2), angle_deg
+
+        return grasp
+
+    cfg = Table1Config(attempts_per_object=1, sets=("known",), policies=("vision_based", "bayesian", "heuristic"))
+    res = run_table1(
+        cfg, {"vision_based": stub("vision_based", 0.0), "bayesian": stub("bayesian", 90.0)}, progress=False
+    )
+    assert not res.shortfall and res.scenes_used["known"] >= len(res.objects["known"])
+    learned = [a for a in res.attempts if a.policy in ("vision_based", "bayesian")]
+    assert [a.policy for a in learned] == [name for name, _ in calls]  # one call per attempt, in order
+    names = res.objects["known"]
+    for a, (_, allowed) in zip(learned, calls):
+        assert a.object_name in names and a.angle_deg == (0.0 if a.policy == "vision_based" else 90.0)
+        assert allowed.shape == (20,) and allowed.any()  # the windows showing that scene's target
+    # both stubs attempt in every scene: the paired test pairs their valid attempts
+    (t,) = res.paired_tests()
+    assert (t.policy, t.against) == ("bayesian", "vision_based")
+    valid = [{a.scene for a in learned if a.valid and a.policy == p} for p in ("vision_based", "bayesian")]
+    assert t.n_pairs == len(valid[0] & valid[1]) > 0
+    assert t.both + t.only_policy + t.only_against + t.neither == t.n_pairs
+    paths = write_outputs(res, tmp_path)
+    assert "McNemar exact p" in paths[".md"].read_text()
+    with open(paths["_attempts.csv"]) as fh:
+        assert len(list(csv.DictReader(fh))) == len(res.attempts)
 
 
 def test_a_policy_with_its_attempts_on_every_object_stops(tiny):
