@@ -62,7 +62,7 @@ class PhysicsConfig:
     not simulated until an awake one touches it. Off by default (datasets, goldens and the
     calibration are made without it); Table I turns it on for its five-object scenes, where the
     four objects the gripper does not touch lie still: 1.8 x faster per trial, the same class on
-    30 of 30 test grasps (largest score difference 0.012; ``benchmarks/table1.py``)."""
+    30 of 30 test grasps (largest score difference 0.012; ``benchmarks/table1/``)."""
 
     def __post_init__(self) -> None:
         if not 1e-4 <= self.timestep_s <= 0.005:

@@ -84,12 +84,11 @@ def test_the_wheel_holds_only_the_bayesgrasp_package(wheel):
     top = {n.split("/")[0] for n in names}
     dist_info = [t for t in top if t.endswith(".dist-info")]
     assert top - set(dist_info) == {"bayesgrasp"} and len(dist_info) == 1, sorted(top)
-    # every module of the checkout's package folders is in it, under bayesgrasp/
+    # every module of the checkout's package folders and their subfolders is in it, under bayesgrasp/
     want = set()
     for package, folder in _package_dirs().items():
-        for f in (ROOT / folder).glob("*.py"):
-            want.add(package.replace(".", "/") + "/" + f.name)
-    want |= {f"bayesgrasp/sim/objects/{f.name}" for f in (ROOT / "sim" / "objects").glob("*.py")}
+        for f in (ROOT / folder).rglob("*.py"):
+            want.add(package.replace(".", "/") + "/" + f.relative_to(ROOT / folder).as_posix())
     assert want <= set(names), sorted(want - set(names))
     assert "bayesgrasp/core/paper_table1.json" in names
 

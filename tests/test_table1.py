@@ -1,4 +1,4 @@
-"""Table I benchmark (benchmarks/table1.py, ``bayesgrasp table1``) with real trials."""
+"""Table I benchmark (benchmarks/table1/, ``bayesgrasp table1``) with real trials."""
 
 from __future__ import annotations
 

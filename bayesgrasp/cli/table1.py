@@ -1,4 +1,4 @@
-"""``bayesgrasp table1``: the paper's Table I rerun in simulation (benchmarks/table1.py)."""
+"""``bayesgrasp table1``: the paper's Table I rerun in simulation (benchmarks/table1/)."""
 
 from __future__ import annotations
 
