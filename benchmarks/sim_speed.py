@@ -58,7 +58,7 @@ def _bare_step_s(cell, scene, n_steps: int) -> float:
     m = cell.model
     d = mujoco.MjData(m)
     mujoco.mj_setState(m, d, scene.state, STATE_SPEC)
-    d.ctrl[:] = cell._home_data().ctrl
+    d.ctrl[:] = cell.home_data().ctrl
     t = time.perf_counter()
     mujoco.mj_step(m, d, n_steps)
     return (time.perf_counter() - t) / n_steps

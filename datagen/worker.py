@@ -79,7 +79,7 @@ class ShardWorker:
         if self.cfg.objects_per_scene == 1:
             for name in self.cfg.objects:
                 cell = self._cell((name,))
-                cell._renderer(self.cfg.cell.camera.height_px, self.cfg.cell.camera.width_px)
+                cell.renderers.get(self.cfg.cell.camera.height_px, self.cfg.cell.camera.width_px)
 
     def _settled_scene(self, cell, spec: SceneSpec):
         """The first placement attempt that settles with the target visible; (scene, failures)."""

@@ -14,13 +14,16 @@ count. The reference trajectory of each trial is planned in advance, segment by 
 simulation is at rest: ``bayesgrasp.sim.protocol``), and fed to the batch by the one stepping
 loop of ``bayesgrasp.sim.stepper``; at the end of each read segment the simulation is read:
 tactile strip, object poses, contacts, stability checks.
-"""
+
+What the cell hands to modules of their own (issue 26): reading a simulation
+(``bayesgrasp.sim.reading``: ``Reader``, ``SimRead``, ``SimResult``), the truth of a trial
+(``bayesgrasp.sim.truth``), rendering (``bayesgrasp.sim.rendering``). This module keeps the cell:
+compiling it, scenes, grasp poses and plans, and stepping trials into ``TrialRecord``s."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -32,33 +35,23 @@ import numpy as np
 from bayesgrasp.core.constants import PAD_CHANNELS
 from bayesgrasp.core.errors import SimulationError
 from bayesgrasp.sim.camera import CameraConfig, image_angle_to_world_yaw, pixel_to_world
-from bayesgrasp.sim.gl import preload_conflicting_llvm
 from bayesgrasp.sim.gripper import STROKE_M, GripperConfig
 from bayesgrasp.sim.kinematics import ArmKinematics, top_down_rotation
 from bayesgrasp.sim.objects.model import ObjectModel
 from bayesgrasp.sim.opening import finger_opening
 from bayesgrasp.sim.placement import sample_placement
 from bayesgrasp.sim.protocol import FULL_OPENING, READS, Plan, ProtocolConfig, plan_trial
-from bayesgrasp.sim.record import DROP_LIFT, DROP_NONE, Grasp, Scene, TrialRecord, Truth
-from bayesgrasp.sim.scene import CellModel, PhysicsConfig, SceneConfig, build_cell_model, strip_sensor_block
+from bayesgrasp.sim.reading import Reader, SimRead, SimResult, StabilityConfig, batch_warning, pad_channel_rows
+from bayesgrasp.sim.record import DROP_NONE, Grasp, Scene, TrialRecord, Truth
+from bayesgrasp.sim.rendering import Renderers
+from bayesgrasp.sim.scene import CellModel, PhysicsConfig, SceneConfig, build_cell_model
 from bayesgrasp.sim.stepper import ProtocolTimeline, RecordingTimeline, RestTest, Timeline, drive
-from bayesgrasp.sim.tactile import TactileConfig, load_counts, pad_channels, strip_contacts, taxel_forces
+from bayesgrasp.sim.tactile import TactileConfig
+from bayesgrasp.sim.truth import trial_truth
 from bayesgrasp.sim.ur5 import UR5Config
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
 FLAT_SPAN_M = 0.003  # height span under a pad footprint below which the surface counts as flat
-
-
-@dataclass(frozen=True)
-class StabilityConfig:
-    """Limits beyond which a trial is declared unstable (never a valid sample).
-
-    max_penetration_m: deepest allowed contact penetration [m].
-    max_speed_m_s: fastest allowed object speed at a read [m/s].
-    """
-
-    max_penetration_m: float = 0.005
-    max_speed_m_s: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -88,44 +81,9 @@ def _quat_to_mat(q: np.ndarray) -> np.ndarray:
     return m.reshape(3, 3)
 
 
-def _rotation_angle_deg(r: np.ndarray) -> float:
-    c = (np.trace(r) - 1.0) / 2.0
-    return math.degrees(math.acos(min(1.0, max(-1.0, float(c)))))  # scalar: the C library (core/fpmath.py)
-
-
-def pad_channel_rows(reads: dict) -> np.ndarray:
-    """(5, 4) float32 ``PAD_CHANNELS`` of the strip pad at the 5 reads (rows as the tactile image)."""
-    return np.stack([reads[r].pad_channels for r in READS]).astype(np.float32)
-
-
-def _warning(batch: mujoco.batch.Batch, i: int, when: str) -> str:
-    """'' or the MuJoCo warnings simulation i of ``batch`` has raised, named, during ``when``."""
-    warn = np.asarray(batch.warning)
-    w = warn[i].reshape(-1, 2)[:, 0] if warn.ndim > 1 else np.zeros(1)
-    if np.any(w > 0):
-        names = [mujoco.mjtWarning(k).name for k in np.nonzero(w)[0]]
-        return f"MuJoCo warning {', '.join(names)} during {when}"
-    return ""
-
-
 MAX_BATCH_TRIALS = 64
 """Most trials ``Cell.run_trials`` steps in one persistent batch: each keeps its own MjData (about
 1 MiB resident, 15 MB reserved), so a scene of 1000 grasps runs as 16 batches, not one of 1 GB."""
-
-
-@dataclass
-class _Read:
-    """What one read of one simulation gives (internal)."""
-
-    counts: np.ndarray
-    taxel_forces_n: np.ndarray  # (5,) weighted taxel loads [N] behind counts (before gain, noise, rounding)
-    pad_channels: np.ndarray  # (4,) PAD_CHANNELS of the strip pad
-    tcp_pos: np.ndarray
-    tcp_rot: np.ndarray
-    obj_pos: np.ndarray  # (n_obj, 3)
-    obj_rot: np.ndarray  # (n_obj, 3, 3)
-    pad_contact: np.ndarray  # (n_obj, 2) bool: object touches left / right pad
-    problem: str
 
 
 class Cell:
@@ -147,17 +105,12 @@ class Cell:
             np.array([np.pi, -1.57, 1.57, -1.57, -1.57, 0.0]),
         )
         self.control_dt_s = config.physics.timestep_s * config.protocol.control_substeps
-        self._renderers: dict[tuple[int, int], mujoco.Renderer] = {}
+        self.renderers = Renderers(self.model)
         self._state_data: mujoco.MjData | None = None  # scratch data of start_state
-        self._geom_object = np.full(self.model.ngeom, -1, dtype=int)
-        for k, b in enumerate(self.index.object_bodies):
-            self._geom_object[self.model.geom_bodyid == b] = k
         self._finger_dof = np.array(
             [self.model.joint(f"{side}_finger_slide").dofadr[0] for side in ("left", "right")], dtype=int
         )
-        self._pad_side = np.full(self.model.ngeom, -1, dtype=int)  # contact elements -> 0 left, 1 right
-        for side, elements in enumerate(self.index.pad_element_geoms):
-            self._pad_side[elements] = side
+        self.reader = Reader(self.model, self.index, config.tactile, config.stability)
 
     # ------------------------------------------------------------------ control
     def _ctrl(self, q: np.ndarray, qd: np.ndarray, grip: np.ndarray) -> np.ndarray:
@@ -168,7 +121,8 @@ class Cell:
         u[:, self.index.grip_act] = grip
         return u
 
-    def _home_data(self) -> mujoco.MjData:
+    def home_data(self) -> mujoco.MjData:
+        """A fresh ``MjData`` with the arm at home and the gripper's controls open."""
         d = mujoco.MjData(self.model)
         d.qpos[self.index.arm_qpos_adr] = self.q_home
         d.ctrl[:] = self._ctrl(
@@ -190,7 +144,7 @@ class Cell:
                 objs, self.config.scene.workspace_center_xy_m, self.config.scene.workspace_size_m, rng
             )
         poses_xyyaw = np.asarray(poses_xyyaw, dtype=float).reshape(len(objs), 3)
-        d = self._home_data()
+        d = self.home_data()
         for k, (obj, (x, y, yaw)) in enumerate(zip(objs, poses_xyyaw)):
             a = self.index.object_qpos_adr[k]
             z = obj.extents_m[2] / 2 + 0.002
@@ -212,38 +166,14 @@ class Cell:
         poses = np.array([np.concatenate([d.xpos[b], d.xquat[b]]) for b in self.index.object_bodies])
         return Scene(state, rgb, depth, mask, poses, self.index.object_names, int(seed))
 
-    def _renderer(self, height: int, width: int) -> mujoco.Renderer:
-        key = (height, width)
-        if key not in self._renderers:
-            preload_conflicting_llvm()
-            self._renderers[key] = mujoco.Renderer(self.model, height, width)
-        return self._renderers[key]
-
     def render_top(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """RGB (H, W, 3) uint8, depth (H, W) float32 [m], object mask (H, W) uint8."""
+        """RGB (H, W, 3) uint8, depth (H, W) float32 [m], object mask (H, W) uint8 (``Renderers.top``)."""
         cam = self.config.camera
-        r = self._renderer(cam.height_px, cam.width_px)
-        r.update_scene(d, camera=self.index.camera)
-        rgb = r.render().copy()
-        r.enable_depth_rendering()
-        r.update_scene(d, camera=self.index.camera)
-        depth = r.render().astype(np.float32).copy()
-        r.disable_depth_rendering()
-        r.enable_segmentation_rendering()
-        r.update_scene(d, camera=self.index.camera)
-        seg = r.render()[..., 0].copy()
-        r.disable_segmentation_rendering()
-        mask = np.zeros(seg.shape, dtype=np.uint8)
-        hit = seg >= 0
-        objk = np.full(seg.shape, -1)
-        objk[hit] = self._geom_object[seg[hit]]
-        mask[objk >= 0] = objk[objk >= 0] + 1
-        return rgb, depth, mask
+        return self.renderers.top(d, self.index.camera, cam.height_px, cam.width_px, self.reader.geom_object)
 
     def render_side(self, d: mujoco.MjData, height: int = 360, width: int = 480) -> np.ndarray:
-        r = self._renderer(height, width)
-        r.update_scene(d, camera=self.index.side_camera)
-        return r.render().copy()
+        """The side camera's RGB view (``Renderers.side``)."""
+        return self.renderers.side(d, self.index.side_camera, height, width)
 
     # ------------------------------------------------------------------ grasps
     def grasp_pose(self, scene: Scene, grasp: Grasp) -> tuple[np.ndarray, float]:
@@ -332,56 +262,6 @@ class Cell:
         mujoco.mju_mat2Quat(q, rot.flatten())
         return plan, np.concatenate([pos, q])
 
-    # ------------------------------------------------------------------ reading
-    def _read(self, d: mujoco.MjData, rng: np.random.Generator) -> _Read:
-        m, ix = self.model, self.index
-        # The forces a read reports come from the soft contact solution at the current state,
-        # without the noslip post-processor the steps use: noslip removes slip but leaves the
-        # friction forces of a statically indeterminate grasp (two pads, many elements) in an
-        # arbitrary split (measured: 5 N of shear and 80 N mm of twist locked in on a 218 g bar),
-        # while the regularised solution shares them by compliance, as elastic rubber does.
-        # ``d`` is a copy of the simulation's state (``Batch.get_data``): reading changes nothing.
-        noslip = m.opt.noslip_iterations
-        m.opt.noslip_iterations = 0
-        try:
-            mujoco.mj_forward(m, d)
-        finally:
-            m.opt.noslip_iterations = noslip
-        tcp_pos = d.site_xpos[ix.tcp_site].copy()
-        tcp_rot = d.site_xmat[ix.tcp_site].reshape(3, 3).copy()
-        tactile = self.config.tactile
-        contacts = strip_contacts(strip_sensor_block(ix, d.sensordata), tcp_pos, tcp_rot, tactile.side)
-        forces = taxel_forces(contacts.normal_n, contacts.s_m, tactile)
-        counts = load_counts(forces, tactile, rng if tactile.noise_n > 0 else None)
-        channels = pad_channels(contacts)
-        n_obj = len(ix.object_bodies)
-        pad_contact = np.zeros((n_obj, 2), dtype=bool)
-        problem = ""
-        ncon = d.ncon
-        if ncon:
-            geoms = d.contact.geom[:ncon]
-            for g1, g2 in geoms:
-                for a, b in ((g1, g2), (g2, g1)):
-                    if self._pad_side[a] >= 0 and self._geom_object[b] >= 0:
-                        pad_contact[self._geom_object[b], self._pad_side[a]] = True
-            deepest = int(np.argmin(d.contact.dist[:ncon]))
-            depth = -float(d.contact.dist[deepest])
-            if depth > self.config.stability.max_penetration_m:
-                g1, g2 = (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, int(g)) or f"geom {g}" for g in geoms[deepest])
-                problem = (
-                    f"contact penetration {depth * 1e3:.1f} mm ({g1} / {g2}) exceeds "
-                    f"{self.config.stability.max_penetration_m * 1e3:.1f} mm"
-                )
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-            problem = "non-finite state (NaN or inf) in the simulation"
-        else:
-            speeds = [np.linalg.norm(d.qvel[a : a + 3]) for a in ix.object_dof_adr]
-            if max(speeds) > self.config.stability.max_speed_m_s:
-                problem = f"object speed {max(speeds):.1f} m/s exceeds {self.config.stability.max_speed_m_s:g} m/s"
-        obj_pos = d.xpos[ix.object_bodies].copy()
-        obj_rot = d.xmat[ix.object_bodies].reshape(-1, 3, 3).copy()
-        return _Read(counts, forces, channels, tcp_pos, tcp_rot, obj_pos, obj_rot, pad_contact, problem)
-
     # ------------------------------------------------------------------ trials
     def run_trial(self, scene: Scene, grasp: Grasp, seed: int = 0, video=None) -> TrialRecord:
         """Run one grasp trial from ``scene``; ``video``: optional callable(frame) at 30 fps."""
@@ -410,7 +290,7 @@ class Cell:
         records: list[TrialRecord | None] = [None] * n
         for i in range(n):
             if plans[i] is None:
-                records[i] = self._invalid_record(grasps[i], poses[i], seeds[i], scenes[i], reasons[i])
+                records[i] = self.invalid_record(grasps[i], poses[i], seeds[i], scenes[i], reasons[i])
         if ok:
             results = []
             for c in range(0, len(ok), MAX_BATCH_TRIALS):  # results do not depend on the grouping
@@ -424,7 +304,7 @@ class Cell:
                 )
             wall = (time.perf_counter() - t_wall) / max(1, len(ok))
             for j, i in enumerate(ok):
-                records[i] = self._record(grasps[i], poses[i], seeds[i], scenes[i], results[j], wall)
+                records[i] = self.record(grasps[i], poses[i], seeds[i], scenes[i], results[j], wall)
         return records  # type: ignore[return-value]
 
     def start_state(self, scene: Scene, plan: Plan) -> np.ndarray:
@@ -469,23 +349,23 @@ class Cell:
         after_read=None,
         timeline_cls=ProtocolTimeline,
         **kw,
-    ) -> tuple[list[ProtocolTimeline], list[dict[str, _Read]], list[str]]:
+    ) -> tuple[list[ProtocolTimeline], list[dict[str, SimRead]], list[str]]:
         """One ``ProtocolTimeline`` per trial of ``batch``, reading into the returned dicts of
         reads (by read name) and problems ('' or the first instability seen at a read).
         after_read(i, name, t, data, read): called after each read (at step t) with the forwarded MjData.
         ``timeline_cls`` and ``kw``: a subclass and its extra arguments (Hogan's benchmark)."""
         m = self.model
         rngs = [np.random.default_rng(s) for s in seeds]
-        reads: list[dict[str, _Read]] = [{} for _ in plans]
+        reads: list[dict[str, SimRead]] = [{} for _ in plans]
         problems = [""] * len(plans)
         data = mujoco.MjData(m)
         at_rest = RestTest(m, self.index, self.config.protocol, batch.bind("qpos"))
 
         def on_read(i: int, name: str, t: int) -> None:
             batch.get_data(i, data)
-            rd = self._read(data, rngs[i])
+            rd = self.reader.read(data, rngs[i])
             if not problems[i]:
-                problems[i] = _warning(batch, i, name) or (f"{rd.problem} during {name}" if rd.problem else "")
+                problems[i] = batch_warning(batch, i, name) or (f"{rd.problem} during {name}" if rd.problem else "")
             reads[i][name] = rd
             if after_read is not None:
                 after_read(i, name, t, data, rd)
@@ -524,80 +404,22 @@ class Cell:
         self.drive(batch, tls)
         return [tl.recorded() for tl in tls]
 
-    def _simulate(self, scenes, plans, seeds, nthread, video):
+    def _simulate(self, scenes, plans, seeds, nthread, video) -> list[SimResult]:
         batch = self.start_batch(scenes, plans, nthread)
         tls, reads, problems = self.protocol_timelines(batch, scenes, plans, seeds, video)
         self.drive(batch, tls)
-        return [
-            {"reads": reads[i], "problem": problems[i], "n_steps": tls[i].end_step, "segments": tls[i].segment_steps}
-            for i in range(len(plans))
-        ]
+        return [SimResult(reads[i], problems[i], tls[i].end_step, tls[i].segment_steps) for i in range(len(plans))]
 
-    def _truth(self, scene: Scene, reads: dict[str, _Read]) -> tuple[Truth, np.ndarray]:
-        close = reads["close"]
-        both = close.pad_contact.all(axis=1)
-        k = -1
-        if both.any():
-            # among objects touching both pads, the one nearest the TCP
-            cand = np.nonzero(both)[0]
-            dist = np.linalg.norm(close.obj_pos[cand] - close.tcp_pos, axis=1)
-            k = int(cand[np.argmin(dist)])
-        rows = [reads[r] for r in READS]
-        counts = np.stack([r.counts for r in rows]).astype(np.int32)
-        nan4 = np.full(4, np.nan)
-        if k < 0:
-            truth = Truth(False, "", DROP_NONE, nan4, nan4.copy(), float("nan"), np.zeros(5, bool))
-            return truth, counts
-        held = np.array([r.pad_contact[k].any() for r in rows])
-        # lifted: at the row-0 read the object touches a pad and the material point that was
-        # under the TCP when the fingers closed has come up at least half the lift height: the
-        # gripper carried the grasped part, whether the object hangs below it (a grasp far from
-        # the centre of mass pivots in the lift), or one end still rests on the table. (The
-        # height of the object's origin, tested before, called such grasps "not lifted" even
-        # when the strip read them and they fell only during the actions, which eq. 1 calls a
-        # fall.) An object the fingers slid off, or left on the table, is not lifted.
-        local = close.obj_rot[k].T @ (close.tcp_pos - close.obj_pos[k])
-        grasped_point_z = (rows[0].obj_pos[k] + rows[0].obj_rot[k] @ local)[2]
-        rise = grasped_point_z - close.tcp_pos[2]
-        lifted = bool(held[0] and rise > 0.5 * self.config.protocol.lift_height_m)
+    def truth(self, reads: dict[str, SimRead]) -> tuple[Truth, np.ndarray]:
+        """The trial's truth and (5, 5) tactile counts from its reads (``sim.truth.trial_truth``)."""
+        return trial_truth(reads, self.index.object_names, self.config.protocol)
 
-        def rel(rd: _Read) -> tuple[np.ndarray, np.ndarray]:
-            r_rel = rd.tcp_rot.T @ rd.obj_rot[k]
-            p_rel = rd.tcp_rot.T @ (rd.obj_pos[k] - rd.tcp_pos)
-            return r_rel, p_rel
-
-        def slide_of(rd: _Read, ref: _Read) -> float:
-            # the material point that was under the TCP at ``ref``
-            r0, p0 = rel(ref)
-            local = r0.T @ (-p0)
-            r1, p1 = rel(rd)
-            return float(np.linalg.norm(p1 + r1 @ local))
-
-        rot, slide = nan4.copy(), nan4.copy()
-        drop = DROP_NONE
-        creep = float("nan")
-        if not lifted:
-            drop = DROP_LIFT
-        else:
-            r0, _ = rel(rows[0])
-            for a in range(4):
-                if not held[a + 1]:
-                    drop = a + 1
-                    break
-                r1, _ = rel(rows[a + 1])
-                rot[a] = _rotation_angle_deg(r1 @ r0.T)
-                slide[a] = 1e3 * slide_of(rows[a + 1], rows[0])
-            hold_s = self.config.protocol.hold_s
-            if hold_s > 0:
-                creep = 1e3 * slide_of(rows[0], reads["hold_start"]) / hold_s
-        name = self.index.object_names[k]
-        return Truth(lifted, name, drop, rot, slide, creep, held), counts
-
-    def _record(self, grasp, pose, seed, scene, res, wall) -> TrialRecord:
-        truth, counts = self._truth(scene, res["reads"])
-        problem = res["problem"]
+    def record(self, grasp, pose, seed, scene, res: SimResult, wall) -> TrialRecord:
+        """The ``TrialRecord`` of a simulated trial (``res``; ``wall``: its share of the wall time [s])."""
+        truth, counts = self.truth(res.reads)
+        problem = res.problem
         return TrialRecord(
-            pad_channels=pad_channel_rows(res["reads"]),
+            pad_channels=pad_channel_rows(res.reads),
             grasp=grasp,
             pose_world=pose,
             tactile_counts=counts,
@@ -606,14 +428,15 @@ class Cell:
             invalid_reason=problem,
             seed=int(seed),
             scene_seed=scene.seed,
-            sim_time_s=res["n_steps"] * self.model.opt.timestep,
+            sim_time_s=res.n_steps * self.model.opt.timestep,
             wall_time_s=wall,
-            n_steps=res["n_steps"],
+            n_steps=res.n_steps,
             rgb=scene.rgb,
             depth=scene.depth,
         )
 
-    def _invalid_record(self, grasp, pose, seed, scene, reason) -> TrialRecord:
+    def invalid_record(self, grasp, pose, seed, scene, reason) -> TrialRecord:
+        """The record of a trial refused before simulation (``reason``: why; no reads)."""
         nan4 = np.full(4, np.nan)
         truth = Truth(False, "", DROP_NONE, nan4, nan4.copy(), float("nan"), np.zeros(5, bool))
         return TrialRecord(

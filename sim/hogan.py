@@ -66,8 +66,9 @@ import mujoco.batch
 import numpy as np
 
 from bayesgrasp.core.errors import InputError, check_positive, check_range
-from bayesgrasp.sim.cell import Cell, _warning
+from bayesgrasp.sim.cell import Cell
 from bayesgrasp.sim.protocol import ACTIONS, READS
+from bayesgrasp.sim.reading import SimResult, batch_warning
 from bayesgrasp.sim.record import Grasp, Scene, TrialRecord
 from bayesgrasp.sim.scene import strip_sensor_block
 from bayesgrasp.sim.stepper import NEVER, ProtocolTimeline
@@ -211,7 +212,7 @@ def run_hogan(
     nan55 = np.full((5, 5), np.nan)
     for i in range(n):
         if plans[i] is None:
-            rec = cell._invalid_record(grasps[i], poses[i], seeds[i], scenes[i], reasons[i])
+            rec = cell.invalid_record(grasps[i], poses[i], seeds[i], scenes[i], reasons[i])
             results[i] = HoganResult(
                 rec, nan55, float("nan"), config.max_time_s, False, 0, "", "", 0.0, float("nan"), np.full(4, np.nan)
             )
@@ -229,7 +230,7 @@ def run_hogan(
         wall = (time.perf_counter() - t_wall) / len(ok)
         for j, i in enumerate(ok):
             o = out[j]
-            rec = cell._record(grasps[i], poses[i], seeds[i], scenes[i], o["res"], wall)
+            rec = cell.record(grasps[i], poses[i], seeds[i], scenes[i], o["res"], wall)
             results[i] = HoganResult(
                 rec,
                 o["forces"],
@@ -326,7 +327,7 @@ class _HoganTimeline(ProtocolTimeline):
         self.last_step = off
         rd, data = h.contact(self.sim, with_data=True)
         when = f"shaking at {off * h.dt:.2f} s"
-        w = _warning(h.batch, self.sim, when)
+        w = batch_warning(h.batch, self.sim, when)
         finite = bool(np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel)))
         if w or not finite:
             self.stop_reason = w or f"{rd.problem} during {when}"
@@ -365,11 +366,11 @@ class _HoganRun:
 
     def contact(self, sim: int, with_data: bool = False):
         self.batch.get_data(sim, self.data)
-        rd = self.cell._read(self.data, self.check_rng)
+        rd = self.cell.reader.read(self.data, self.check_rng)
         return (rd, self.data) if with_data else rd
 
     def truth(self, sim: int):
-        return self.cell._truth(self.scenes[sim], self.reads[sim])[0]
+        return self.cell.truth(self.reads[sim])[0]
 
     @staticmethod
     def action_ends(tl: ProtocolTimeline) -> list[int]:
@@ -430,7 +431,7 @@ def _simulate(cell: Cell, scenes, plans, seeds, config: HoganConfig, nthread: in
             t_steps, dropped = d, True
         else:
             t_steps, dropped = run.n_max, False
-        res = {"reads": reads[i], "problem": problems[i], "n_steps": tl.end_step, "segments": tl.segment_steps}
+        res = SimResult(reads[i], problems[i], tl.end_step, tl.segment_steps)
         out.append(
             {
                 "res": res,

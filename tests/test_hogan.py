@@ -76,7 +76,7 @@ def _cycle_s(box, name: str) -> float:
     cell = box["cell"]
     plan, _ = cell.plan(box["scene"], box["grasps"][name])
     res = cell._simulate([box["scene"]], [plan], [box["seeds"][name]], 1, None)[0]
-    seg = res["segments"]
+    seg = res.segments
     start = seg[ACTIONS[0]][0]
     return (seg[ACTIONS[-1]][0] + seg[ACTIONS[-1]][1] - start) * cell.model.opt.timestep
 

@@ -129,9 +129,7 @@ def test_measured_settles_end_early_when_at_rest_and_at_the_cap_otherwise(box):
     plan, _ = cell.plan(scene, Grasp(*_pixel(cell, 0.5, 0.0), 90.0))
     res = cell._simulate([scene], [plan], [1], 1, None)[0]
     seg = {s.name: s for s in plan.segments}
-    settles = {
-        name: length - seg[name].n_motion * proto.control_substeps for name, (_, length) in res["segments"].items()
-    }
+    settles = {name: length - seg[name].n_motion * proto.control_substeps for name, (_, length) in res.segments.items()}
     assert settles["shake_2"] < cap  # a held box comes to rest after the shake
     assert all(0 <= settles[n] <= cap for n in ("descend", "lift_move", "ee_move_1", "ee_move_2", "shake_1"))
     strict = dataclasses.replace(proto, settle_object_m_s=0.0)  # nothing is ever at rest: every settle capped
@@ -140,7 +138,7 @@ def test_measured_settles_end_early_when_at_rest_and_at_the_cap_otherwise(box):
     res2 = cell2._simulate([scene], [plan2], [1], 1, None)[0]
     seg2 = {s.name: s for s in plan2.segments}
     for name in ("descend", "ee_move_1", "shake_2"):
-        assert res2["segments"][name][1] == seg2[name].n_max * proto.control_substeps
+        assert res2.segments[name][1] == seg2[name].n_max * proto.control_substeps
 
 
 @pytest.mark.parametrize(
