@@ -33,7 +33,6 @@ the border; angles uniform in [0, 180) deg. Seeded by ``PretrainConfig.seed``
 from __future__ import annotations
 
 import dataclasses
-import json
 import logging
 import math
 import time
@@ -205,7 +204,9 @@ def pretrain(data: vpt.VPTData, cfg: PretrainConfig, out_dir: str | Path, progre
         "torch_version": torch.__version__,
         "dataset": {"schema_version": data.schema_version, "seed": data.seed, "n_scenes": data.n_scenes},
     }
-    (out_dir / "config.json").write_text(json.dumps(training._no_nan(summary), indent=2) + "\n")
+    from bayesgrasp.core.outputs import atomic_write_text, strict_json
+
+    atomic_write_text(out_dir / "config.json", strict_json(summary, indent=2))
     return result
 
 
