@@ -28,6 +28,10 @@ pixels (perpendicular to their principal axis) plus a uniform jitter of
 on top of it, beside it) and awkward grasps; cross grasps lift, and those far from the centre
 of mass slip or fall. Trials the simulator marks invalid (penetration, speed, warnings) are
 redrawn until N valid ones or ``max_attempts_factor`` x N draws; their count is reported.
+
+Why one module of about 630 lines (issue 26): one benchmark, read top to bottom: its config
+and grasp sampling, the run (``collect``, with its typed ``Collected`` result), the analysis
+(confusion, agreement) that ``tactile_calibration`` reuses, and the outputs and command.
 """
 
 from __future__ import annotations
@@ -167,13 +171,34 @@ def _com_pixel(cell, scene) -> tuple[float, float]:
     pose = scene.object_poses[0]
     rot = np.zeros(9)
     mujoco.mju_quat2Mat(rot, pose[3:7])
-    com = pose[:3] + rot.reshape(3, 3) @ np.asarray(cell.cm.objects[0].com_m)
+    com = pose[:3] + rot.reshape(3, 3) @ np.asarray(cell.cell_model.objects[0].com_m)
     return world_to_pixel(cell.config.camera, com, 0.0)
 
 
 # ----------------------------------------------------------------------------- running
-def collect(config: ConsistencyConfig, seed: int, progress: bool = True) -> tuple[list[dict], dict]:
-    """Run the grasps of every object; returns per-grasp rows and arrays (see ``trials.npz``)."""
+@dataclass(frozen=True)
+class CollectStats:
+    """The simulation's cost: wall and simulated time [s], attempts and invalid trials per object."""
+
+    wall_s: float
+    sim_s: float
+    attempts: dict[str, int]
+    invalid: dict[str, int]
+
+
+@dataclass(frozen=True)
+class Collected:
+    """What ``collect`` gives besides the per-grasp rows: the per-trial arrays (``trials.npz``), the
+    cost, and the cell's and Hogan's configs (as dicts, as saved)."""
+
+    arrays: dict[str, np.ndarray]
+    stats: CollectStats
+    cell_config: dict
+    hogan: dict
+
+
+def collect(config: ConsistencyConfig, seed: int, progress: bool = True) -> tuple[list[dict], Collected]:
+    """Run the grasps of every object; returns per-grasp rows and the ``Collected`` arrays and stats."""
     from tqdm import tqdm
 
     from bayesgrasp.sim import Cell
@@ -250,7 +275,7 @@ def collect(config: ConsistencyConfig, seed: int, progress: bool = True) -> tupl
     bar.close()
     arr = {k: np.asarray(v) for k, v in arrays.items()}
     arr["object_names"] = np.asarray(config.objects)
-    return rows, {"arrays": arr, "stats": stats, "cell_config": cell_cfg.to_dict(), "hogan": hogan.to_dict()}
+    return rows, Collected(arr, CollectStats(**stats), cell_cfg.to_dict(), hogan.to_dict())
 
 
 def _append(arrays: dict, res, oi: int) -> None:
@@ -497,22 +522,22 @@ def run(config: ConsistencyConfig, seed: int, out: Path, progress: bool = True) 
     rows, extra = collect(config, seed, progress)
     wall = time.perf_counter() - t0
     summary = analyse(rows)
-    stats = extra["stats"]
+    stats = extra.stats
     summary.update(
         {
             "preset": config.preset,
             "seed": seed,
             "wall_time_s": wall,
-            "simulation_wall_s": stats["wall_s"],
-            "simulated_s": stats["sim_s"],
-            "sim_s_per_wall_s": stats["sim_s"] / stats["wall_s"] if stats["wall_s"] else float("nan"),
-            "attempts_per_object": stats["attempts"],
-            "invalid_per_object": stats["invalid"],
-            "counts_per_n": extra["cell_config"]["tactile"]["counts_per_n"],
+            "simulation_wall_s": stats.wall_s,
+            "simulated_s": stats.sim_s,
+            "sim_s_per_wall_s": stats.sim_s / stats.wall_s if stats.wall_s else float("nan"),
+            "attempts_per_object": stats.attempts,
+            "invalid_per_object": stats.invalid,
+            "counts_per_n": extra.cell_config["tactile"]["counts_per_n"],
         }
     )
     write_csv(out / "grasps.csv", rows)
-    np.savez_compressed(out / "trials.npz", **extra["arrays"])
+    np.savez_compressed(out / "trials.npz", **extra.arrays)
     cm = np.array(summary["confusion_rows_truth_cols_metric"])
     with (out / "confusion.csv").open("w", newline="") as f:
         w = csv.writer(f)
@@ -531,8 +556,8 @@ def run(config: ConsistencyConfig, seed: int, out: Path, progress: bool = True) 
             "benchmark": "metric_consistency",
             "seed": seed,
             "config": config.to_dict(),
-            "hogan": extra["hogan"],
-            "cell_config": extra["cell_config"],
+            "hogan": extra.hogan,
+            "cell_config": extra.cell_config,
             "mujoco": mujoco.__version__,
             "machine": platform.machine(),
             "command": f"python -m bayesgrasp.benchmarks.metric_consistency --preset {config.preset} --seed {seed}",

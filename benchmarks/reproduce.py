@@ -36,10 +36,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from bayesgrasp.benchmarks.reproduce_report import CEILING_SETS, ReportInputs, write_report
 from bayesgrasp.benchmarks.sources import SourceIndex, source_set
-from bayesgrasp.core.constants import CLASS_NAMES
 from bayesgrasp.core.errors import BayesgraspError, InputError, UnknownNameError
-from bayesgrasp.core.formatting import pct
 from bayesgrasp.core.version import package_version
 
 
@@ -47,16 +46,17 @@ from bayesgrasp.core.version import package_version
 class Preset:
     """Sizes of every stage. ``quick`` fits 15 minutes on 2 CPU cores; ``paper`` is the paper's.
 
-    ``train``: ``learning.training.TrainConfig`` fields for the three networks; with
-    ``"quick": True`` the base is ``TrainConfig.quick`` (the plain CNN at 32 px, early stopping
-    on a validation split after 20-60 epochs), else ``TrainConfig()`` (the paper's). The seed is
-    the run's. Table I runs every policy (``benchmarks.table1.ALL_POLICIES``), targeted.
+    ``train_base``: the ``learning.training.TrainConfig`` the three networks' trainings start from:
+    ``"quick"``, ``TrainConfig.quick`` (the plain CNN at 32 px, early stopping on a validation
+    split after 20-60 epochs), or ``"paper"``, ``TrainConfig()``; ``train``: the fields changed
+    from that base. The seed is the run's. Table I runs every policy (``benchmarks.table1.ALL_POLICIES``), targeted.
     """
 
     name: str
     grasps_per_object: int
     grasps_per_scene: int
-    train: dict  # TrainConfig fields (see above)
+    train_base: str  # "quick" or "paper" (see above)
+    train: dict  # TrainConfig fields changed from the base
     metric_preset: str
     table1_attempts: int
     oracle_samples: int
@@ -75,14 +75,21 @@ class Preset:
         """The ``TrainConfig`` of this preset's trainings (validated: an unknown field is an InputError)."""
         from bayesgrasp.learning.training import TrainConfig
 
+        if self.train_base not in TRAIN_BASES:
+            raise UnknownNameError(
+                f"preset {self.name!r}: unknown train_base {self.train_base!r}; valid: {', '.join(TRAIN_BASES)}"
+            )
         fields = dict(self.train)
-        quick = bool(fields.pop("quick", False))
         names = {f.name for f in dataclasses.fields(TrainConfig)}
         unknown = sorted(set(fields) - names)
         if unknown:
             raise InputError(f"preset {self.name!r}: unknown training field(s) {', '.join(unknown)}")
         fields["seed"] = seed
-        return TrainConfig.quick(**fields) if quick else TrainConfig(**fields)
+        return TrainConfig.quick(**fields) if self.train_base == "quick" else TrainConfig(**fields)
+
+
+TRAIN_BASES = ("quick", "paper")
+"""The ``TrainConfig`` a preset's trainings start from (``Preset.train_base``)."""
 
 
 CEILING_SCENES_QUICK = 0
@@ -99,7 +106,8 @@ PRESETS = {
         "quick",
         grasps_per_object=300,
         grasps_per_scene=10,
-        train={"quick": True},
+        train_base="quick",
+        train={},
         metric_preset="quick",
         table1_attempts=30,
         oracle_samples=2,
@@ -110,7 +118,8 @@ PRESETS = {
         "tiny",
         grasps_per_object=6,
         grasps_per_scene=6,
-        train={"quick": True, "epochs": 1, "min_epochs": 1},
+        train_base="quick",
+        train={"epochs": 1, "min_epochs": 1},
         metric_preset="tiny",
         table1_attempts=1,
         oracle_samples=2,
@@ -120,6 +129,7 @@ PRESETS = {
         "paper",
         grasps_per_object=300,
         grasps_per_scene=10,
+        train_base="paper",
         train={"arch": "paper", "epochs": 165},
         metric_preset="paper",
         table1_attempts=50,
@@ -165,13 +175,13 @@ class Pipeline:
     def __init__(
         self,
         out: Path,
-        p: Preset,
+        preset: Preset,
         seed: int,
         force: bool,
         log: Callable[[str], None] = print,
         sources: SourceIndex | None = None,
     ):
-        self.out, self.p, self.seed, self.force, self.log = Path(out), p, int(seed), bool(force), log
+        self.out, self.preset, self.seed, self.force, self.log = Path(out), preset, int(seed), bool(force), log
         self.sources = sources or SourceIndex()
         self.keys: dict[str, str] = {}
         self.times: dict[str, float] = {}
@@ -234,7 +244,7 @@ class Pipeline:
         from bayesgrasp.benchmarks import metric_consistency
         from bayesgrasp.benchmarks.table1 import Table1Config
 
-        p, seed = self.p, self.seed
+        p, seed = self.preset, self.seed
         self.out.mkdir(parents=True, exist_ok=True)
         data_cfg = self.datagen_config()
         ds = self._stage(
@@ -281,7 +291,7 @@ class Pipeline:
             "table1",
             {"config": t1_cfg.to_dict(), "select": "random"},
             ("models",),
-            ("table1.csv", "table1.md", "table1.png"),
+            ("table1.csv", "table1.md", "table1.png", "table1_result.json"),
             lambda f: self._table1(f, models, t1_cfg),
         )
         ceiling = None
@@ -294,7 +304,7 @@ class Pipeline:
                 lambda f: self._ceiling(f, models),
             )
         report = write_report(
-            self.out, self.p, self.seed, ds, evals, metric, t1, self.times, self.reused, self.keys, ceiling
+            ReportInputs(self.out, p, seed, ds, evals, metric, t1, self.times, self.reused, self.keys, ceiling)
         )
         self.log(f"[reproduce] report: {report}")
         return report
@@ -306,10 +316,10 @@ class Pipeline:
         from bayesgrasp.sim.objects.registry import object_names
 
         return DatagenConfig.in_world(
-            self.p.world,
+            self.preset.world,
             objects=tuple(object_names("known")),
-            grasps_per_object=self.p.grasps_per_object,
-            grasps_per_scene=self.p.grasps_per_scene,
+            grasps_per_object=self.preset.grasps_per_object,
+            grasps_per_scene=self.preset.grasps_per_scene,
             seed=self.seed,
         )
 
@@ -319,7 +329,7 @@ class Pipeline:
         from bayesgrasp.datagen.info import dataset_info, write_plots
 
         out = folder / "vpt.h5"
-        s = generate(cfg, out, RunOptions(workers=self.p.workers, progress=False))
+        s = generate(cfg, out, RunOptions(workers=self.preset.workers, progress=False))
         self.log(f"[reproduce] dataset: {s.n_scenes} scenes, {s.n_grasps} grasps ({s.n_invalid} invalid)")
         info = dataset_info(out)
         plots = write_plots(info, folder / "plots")
@@ -362,263 +372,13 @@ class Pipeline:
         from bayesgrasp.benchmarks import candidate_ceiling as cc
 
         for set_name in CEILING_SETS:
-            cfg = cc.CeilingConfig(scenes=self.p.ceiling_scenes, set_name=set_name, seed=self.seed, world=self.p.world)
+            cfg = cc.CeilingConfig(
+                scenes=self.preset.ceiling_scenes, set_name=set_name, seed=self.seed, world=self.preset.world
+            )
             (folder / set_name).mkdir()
             doc = cc.run(cfg, models, progress=False, bank_path=folder / set_name / "bank.npz")
             (folder / set_name / "candidate_ceiling.json").write_text(json.dumps(doc, indent=2, default=str))
             self.log("[reproduce] ceiling: " + cc.format_lines(doc)[0])
-
-
-CEILING_SETS = ("known", "novel")
-
-
-# --------------------------------------------------------------------------- the report
-def _paired_test(d: dict):
-    """A ``table1.PairedTest`` back from its ``to_dict`` (``table1_paired.json``)."""
-    from bayesgrasp.benchmarks.table1 import PairedTest
-
-    names = {f.name for f in dataclasses.fields(PairedTest)}
-    return PairedTest(**{k: v for k, v in d.items() if k in names})
-
-
-def _read_json(path: Path) -> dict:
-    try:
-        return json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
-        return {}
-
-
-def _num(x) -> str:
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return "-"
-    return "-" if x != x else f"{x:.2f}"
-
-
-def _find_acc(report: dict, *names: str):
-    """First key of ``names`` found (recursively) in the eval report."""
-    stack = [report]
-    while stack:
-        d = stack.pop()
-        if isinstance(d, dict):
-            for n in names:
-                if n in d and not isinstance(d[n], (dict, list)):
-                    return d[n]
-            stack.extend(d.values())
-        elif isinstance(d, list):
-            stack.extend(d)
-    return None
-
-
-def ceiling_lines(ceiling: Path | None, models: Path, seed: int = 0) -> list[str]:
-    """The report's paragraph on the in-window ceiling (``ceiling`` stage; when it was skipped, the
-    command that measures it with the run's ``models``)."""
-    from bayesgrasp.benchmarks.candidate_ceiling import MEASURES
-
-    head = (
-        "How much the policy structure allows (the in-window ceiling: all 54 candidates of the window Bayesian "
-        "Grasp chose, simulated; success = score > 0.85 on the target; scenes of the benchmark's own seeds):"
-    )
-    if ceiling is None:
-        return [
-            head,
-            "",
-            "- not run in this preset (54 trials a scene); per set: `python -m bayesgrasp.benchmarks.candidate_ceiling "
-            f"--models {models} --scenes 60 --seed {seed} --set SET --out {models.parent / 'ceiling' / 'SET'}` "
-            "(SET: known, novel)",
-            "",
-        ]
-    lines = [head, ""]
-    for set_name in CEILING_SETS:
-        doc = _read_json(ceiling / set_name / "candidate_ceiling.json")
-        s = doc.get("summary") or {}
-        if not s:
-            continue
-        parts = [
-            f"{m.replace('_', ' ')} {pct(s[m]['rate'], suffix=' %')} [{100 * s[m]['wilson'][0]:.0f}-{100 * s[m]['wilson'][1]:.0f}]"
-            for m in MEASURES
-        ]
-        lines.append(
-            f"- {set_name} set, {s['best']['n']} scenes: "
-            + ", ".join(parts)
-            + f"; headroom {pct(s['headroom'], suffix=' %')}"
-        )
-    lines.append("")
-    return lines
-
-
-def write_report(
-    out: Path,
-    p: Preset,
-    seed: int,
-    ds: Path,
-    evals: dict,
-    metric: Path,
-    t1: Path,
-    times: dict,
-    reused: dict,
-    keys: dict,
-    ceiling: Path | None = None,
-) -> Path:
-    from bayesgrasp.core.paper import paper_table1
-
-    paper = paper_table1()
-    lines = [f"# bayesgrasp reproduce: preset `{p.name}`, seed {seed}, world `{p.world}`", ""]
-    lines += [
-        "Every number is from this run; the paper's (Xue et al., real UR5 + TakkStrip) stands beside it.",
-        f"Preset: `{json.dumps(p.to_dict())}`.",
-        "",
-        "## Verdict: does Bayesian Grasp beat the vision baseline? (Table I, paired)",
-        "",
-    ]
-    paired = _read_json(t1 / "table1_paired.json") if (t1 / "table1_paired.json").exists() else []
-    if isinstance(paired, list) and paired:
-        from bayesgrasp.core.stats import ALPHA
-
-        for d in paired:
-            lines.append(
-                f"- {d['set_name']} set, {d['policy']} vs {d['against']}: {pct(d['rate_policy'], suffix=' %')} vs "
-                f"{pct(d['rate_against'], suffix=' %')} on {d['n_pairs']} paired scenes (only {d['policy']}: {d['only_policy']}, "
-                f"only {d['against']}: {d['only_against']}), McNemar exact p = {d['p_value']:.3g}: "
-                f"**{d['verdict']}** at {ALPHA}"
-            )
-        lines.append("")
-        lines.append(
-            "What a stability label can win at most (the vision baseline's attempts that held the target but "
-            "slipped or fell; the sample size that would detect that gain):"
-        )
-        lines.append("")
-        for d in paired:
-            if d["policy"] == "bayesian" and "against_held_unstable" in d:
-                lines.append(f"- {_paired_test(d).headroom_line()}")
-    else:
-        lines.append("- (no paired comparison: the learned policies did not run)")
-    lines.append("")
-    lines += ceiling_lines(ceiling, out / "models", seed)
-    # dataset
-    info = _read_json(ds / "info.json")
-    lines += ["## 1. VPT dataset (Sec. III.B)", ""]
-    n, nv = info.get("n_grasps"), info.get("n_valid")
-    lines.append(
-        f"{n if n is not None else '?'} grasps on the 5 known objects, {nv if nv is not None else '?'} valid "
-        "(paper: 5 x 300, 3000 after the 180 deg augmentation, which the reader applies here too)."
-    )
-    counts = info.get("counts") or {}
-    if counts:
-        classes = CLASS_NAMES
-        lines += ["", "| object | " + " | ".join(classes) + " |", "|---|" + "---|" * len(classes)]
-        for obj, cc in counts.items():
-            lines.append(f"| {obj} | " + " | ".join(str(cc.get(c, 0)) for c in classes) + " |")
-        tot = {c: sum(cc.get(c, 0) for cc in counts.values()) for c in classes}
-        lines.append("| **all** | " + " | ".join(str(tot[c]) for c in classes) + " |")
-        lines.append("")
-    for png in sorted((ds / "plots").glob("*.png")) if (ds / "plots").exists() else []:
-        lines.append(f"![{png.stem}]({png.relative_to(out)})")
-    lines.append("")
-    # accuracies
-    rep = _read_json(evals["scg"] / "report.json")
-    ref = paper.get("classification_accuracy", {})
-    loo = ref.get("leave_one_object_out_test", {})
-    lines += [
-        "## 2. Classification of the SCG (Sec. V.B)",
-        "",
-        "Label: score > 0.85. *balanced* is the mean recall of the two classes (0.5 for a constant answer), "
-        "AUC the ROC area of P(stable), *majority* the accuracy of always answering the training set's "
-        "majority class. Leave-one-out tests on every grasp aimed at the held-out object, misses included, "
-        "after training on grasps whose patch never shows it.",
-        "",
-        "| split | accuracy | balanced | AUC | majority | samples | paper accuracy |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    t = rep.get("test") or {}
-    lines.append(
-        f"| known objects, train | {pct(rep.get('train_accuracy'), suffix=' %')} | | | | {rep.get('n_train', '')} | "
-        f"{pct(ref.get('known_objects', {}).get('train'), suffix=' %')} |"
-    )
-    lines.append(
-        f"| known objects, test | {pct(rep.get('test_accuracy'), suffix=' %')} | {_num(t.get('balanced_accuracy'))} | "
-        f"{_num(t.get('auc'))} | {pct(t.get('majority_accuracy'), suffix=' %')} | {rep.get('n_test', '')} | "
-        f"{pct(ref.get('known_objects', {}).get('test'), suffix=' %')} |"
-    )
-    for h in rep.get("holdout") or []:
-        obj = h.get("object_name")
-        lines.append(
-            f"| held out: {obj} | {pct(h.get('test_accuracy'), suffix=' %')} | {_num(h.get('balanced_accuracy'))} | "
-            f"{_num(h.get('auc'))} | {pct(h.get('majority_accuracy'), suffix=' %')} | {h.get('n_test', '')} | {pct(loo.get(obj), suffix=' %')} |"
-        )
-    if rep.get("holdout"):
-        lines.append(
-            f"| **leave-one-out mean** | {pct(rep.get('holdout_mean'), suffix=' %')} | {_num(rep.get('holdout_balanced_mean'))} | "
-            f"{_num(rep.get('holdout_auc_mean'))} | {pct(rep.get('holdout_majority_mean'), suffix=' %')} | | "
-            f"{pct(rep.get('paper_holdout_mean'), suffix=' %')} |"
-        )
-    lines.append("")
-    for m in ("vision", "gre"):
-        r = _read_json(evals[m] / "report.json")
-        tt = r.get("test") or {}
-        lines.append(
-            f"{m}: known-split train {pct(r.get('train_accuracy'), suffix=' %')}, test {pct(r.get('test_accuracy'), suffix=' %')} "
-            f"(balanced {_num(tt.get('balanced_accuracy'))}, AUC {_num(tt.get('auc'))}, majority "
-            f"{pct(tt.get('majority_accuracy'), suffix=' %')}; the paper gives none)."
-        )
-    lines.append("")
-    for m in ("scg", "vision", "gre"):
-        png = evals[m] / "known" / "history.png"
-        if png.exists():
-            lines.append(f"![{m} training]({png.relative_to(out)})")
-    lines.append("")
-    # metric consistency
-    lines += ["## 3. Metric consistency (Sec. V.A)", ""]
-    summ = {}
-    for cand in ("summary.json", "metric_consistency.json", "results.json"):
-        if (metric / cand).exists():
-            summ = _read_json(metric / cand)
-            break
-    rho = _find_acc(summ, "spearman_rho", "spearman", "rho")
-    rho_txt = f"{float(rho):.3f}" if isinstance(rho, (int, float)) else "-"
-    lines.append(
-        f"Spearman's rank correlation of our metric with Hogan's: {rho_txt} "
-        "(the paper shows the agreement as Fig. 7, without a number)."
-    )
-    for png in sorted(metric.rglob("*.png")):
-        lines.append(f"![{png.stem}]({png.relative_to(out)})")
-    for csvf in sorted(metric.rglob("*.csv")):
-        lines.append(f"- [{csvf.name}]({csvf.relative_to(out)})")
-    lines.append("")
-    # table 1
-    lines += ["## 4. Table I in simulation (Sec. V.D)", ""]
-    md = (t1 / "table1.md").read_text() if (t1 / "table1.md").exists() else ""
-    lines += [md.replace("# Table I in simulation\n\n", ""), f"![table1]({(t1 / 'table1.png').relative_to(out)})", ""]
-    if (t1 / "table1_outcomes.png").exists():
-        lines += [f"![where the attempts go]({(t1 / 'table1_outcomes.png').relative_to(out)})", ""]
-    # provenance
-    lines += ["## Stages", "", "| stage | seconds | reused |", "|---|---|---|"]
-    for k, v in times.items():
-        lines.append(f"| {k} | {v:.0f} | {'yes' if reused.get(k) else 'no'} |")
-    from bayesgrasp.core.provenance import float_path, package_versions
-
-    fp = float_path()
-    lines += [
-        "",
-        f"Package versions: `{json.dumps(package_versions())}`",
-        "",
-        f"Floating-point path: `{fp['float_path_id']}` ({fp['cpu']}, {fp['simd_level']}, FMA {fp['fma']}, "
-        f"{fp['libc']}). The same seed gives the same dataset bytes and Table I attempts on the same path; "
-        "on another CPU type the simulation's classes and figures agree within the tolerances the README "
-        "states (What is deterministic where).",
-        "",
-    ]
-    from bayesgrasp.core.outputs import atomic_write_text
-
-    path = atomic_write_text(out / "report.md", "\n".join(lines))
-    atomic_write_text(
-        out / "reproduce_config.json",
-        json.dumps(
-            {"preset": p.to_dict(), "seed": seed, "bayesgrasp_version": package_version(), "stage_keys": keys}, indent=2
-        ),
-    )
-    return path
 
 
 def check_out(out: Path) -> Path:

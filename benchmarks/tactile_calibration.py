@@ -274,7 +274,7 @@ def run(
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     rows, extra = collect(config.trials, seed, progress)
-    arr = extra["arrays"]
+    arr = extra.arrays
     t_sim = time.perf_counter() - t0
     sweep = []
     grid = sorted(set(config.counts_per_n_grid) | {float(reference_counts_per_n)})
@@ -304,7 +304,7 @@ def run(
         sorted(set(config.resimulate) | {pick["counts_per_n"], best["counts_per_n"]}),
         config.resimulate_trials,
     )
-    cell_cpn = extra["cell_config"]["tactile"]["counts_per_n"]
+    cell_cpn = extra.cell_config["tactile"]["counts_per_n"]
     summary = {
         "preset": config.preset,
         "seed": seed,
@@ -341,7 +341,7 @@ def run(
             "benchmark": "tactile_calibration",
             "seed": seed,
             "config": config.to_dict(),
-            "cell_config": extra["cell_config"],
+            "cell_config": extra.cell_config,
             "mujoco": mujoco.__version__,
             "command": f"python -m bayesgrasp.benchmarks.tactile_calibration --preset {config.preset} --seed {seed}",
         },

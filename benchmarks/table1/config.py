@@ -13,7 +13,7 @@ from bayesgrasp.core.options import option
 PAPER_POLICIES = ("vision_based", "bayesian")
 BETTER_POLICIES = ("bayesian_best",)
 """This project's configuration choice on the same networks and the same window: the candidate
-with the largest P_SCG(stable) x P_vision(not falling) (``benchmarks.policies.PRIOR_NETWORK``).
+with the largest P_SCG(stable) x P_vision(not falling) (``benchmarks.policies.SECOND_FACTOR_NETWORK``).
 (The other variant measured, the best SCG candidate of the three most confident windows,
 ``select="best_of_top_windows"``, gained nothing: 51 % against the paper policy's 51 %.)"""
 LEARNED_POLICIES = PAPER_POLICIES + BETTER_POLICIES
@@ -103,3 +103,8 @@ class Table1Config:
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Table1Config:
+        """The config of ``to_dict`` (lists back to tuples), validated again."""
+        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})

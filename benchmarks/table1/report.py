@@ -199,14 +199,37 @@ def bar_chart(result: Table1Result, path: Path) -> None:
         fig.savefig(tmp, dpi=110)
 
 
+TITLE = "Table I in simulation"
+"""The heading of table1.md (the reproduce report puts ``sections`` under its own)."""
+
+
+def sections(result: Table1Result) -> str:
+    """table1.md without its heading: the tables and tests per set, then where the attempts go."""
+    from bayesgrasp.benchmarks import attempt_outcomes
+
+    return markdown_table(result) + "\n" + attempt_outcomes.markdown(result.attempts)
+
+
 def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None) -> dict[str, Path]:
-    """Write table1.csv/.md/.png, table1_attempts.csv, table1_config.json, table1_paired.json and
-    table1_outcomes.png (where the attempts go, ``benchmarks.attempt_outcomes``) into ``out_dir``."""
+    """Write table1.csv/.md/.png, table1_attempts.csv, table1_config.json, table1_paired.json,
+    table1_outcomes.png (where the attempts go, ``benchmarks.attempt_outcomes``) and
+    table1_result.json (``Table1Result.to_json``: what a later stage reads back with
+    ``Table1Result.from_json``) into ``out_dir``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = {
         k: out_dir / f"table1{k}"
-        for k in (".csv", ".md", ".png", "_attempts.csv", "_config.json", "_paired.json", "_outcomes.png")
+        for k in (
+            ".csv",
+            ".md",
+            ".png",
+            "_attempts.csv",
+            "_config.json",
+            "_paired.json",
+            "_outcomes.png",
+            "_result.json",
+        )
     }
+    atomic_write_text(paths["_result.json"], result.to_json())
     atomic_write_text(paths["_paired.json"], json.dumps([t.to_dict() for t in result.paired_tests()], indent=2))
     rows = summary_rows(result)
     buf = io.StringIO()
@@ -223,7 +246,7 @@ def write_outputs(result: Table1Result, out_dir: Path, extra: dict | None = None
 
     atomic_write_text(
         paths[".md"],
-        "# Table I in simulation\n\n" + markdown_table(result) + "\n" + attempt_outcomes.markdown(result.attempts),
+        f"# {TITLE}\n\n" + sections(result),
     )
     bar_chart(result, paths[".png"])
     attempt_outcomes.plot(result.attempts, paths["_outcomes.png"])

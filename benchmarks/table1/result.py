@@ -3,6 +3,8 @@ scored attempts per object and policy, the misses, the paired tests)."""
 
 from __future__ import annotations
 
+import dataclasses
+import json
 from dataclasses import dataclass, field
 
 from bayesgrasp.benchmarks.table1.config import PAIRED, SUCCESS_SCORE, Table1Config
@@ -38,6 +40,12 @@ class Attempt:
             and 0.0 < self.score <= SUCCESS_SCORE
         )
 
+    @classmethod
+    def from_dict(cls, d: dict) -> Attempt:
+        """The attempt of ``dataclasses.asdict`` (a null score, strict JSON's NaN, is NaN again)."""
+        score = d["score"]
+        return cls(**{**d, "score": float("nan") if score is None else float(score)})
+
 
 @dataclass
 class Table1Result:
@@ -46,6 +54,31 @@ class Table1Result:
     objects: dict[str, tuple[str, ...]] = field(default_factory=dict)  # set -> object names
     scenes_used: dict[str, int] = field(default_factory=dict)
     shortfall: dict[str, dict[str, int]] = field(default_factory=dict)  # "set/policy" -> object -> missing
+
+    def to_json(self) -> str:
+        """The run as strict JSON (NaN scores as null): what ``from_json`` reads back, equal."""
+        from bayesgrasp.core.outputs import strict_json
+
+        return strict_json(
+            {
+                "config": self.config.to_dict(),
+                "attempts": [dataclasses.asdict(a) for a in self.attempts],
+                "objects": self.objects,
+                "scenes_used": self.scenes_used,
+                "shortfall": self.shortfall,
+            }
+        )
+
+    @classmethod
+    def from_json(cls, text: str) -> Table1Result:
+        d = json.loads(text)
+        return cls(
+            config=Table1Config.from_dict(d["config"]),
+            attempts=[Attempt.from_dict(a) for a in d["attempts"]],
+            objects={k: tuple(v) for k, v in d["objects"].items()},
+            scenes_used=dict(d["scenes_used"]),
+            shortfall={k: dict(v) for k, v in d["shortfall"].items()},
+        )
 
     def scored(self, set_name: str, policy: str, obj: str) -> list[Attempt]:
         """The first N valid attempts of ``policy`` at ``obj`` in scene order."""
