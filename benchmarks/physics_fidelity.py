@@ -36,6 +36,10 @@ Grasps come from one of two sources:
 Written to DIR (default ``results/physics_fidelity/PRESET`` or ``.../dataset``):
 summary.json (everything above, per object), grasps.csv (one row per grasp), trials.npz (each
 grasp's tactile image, pad channels and classes), pivot.png.
+
+Why one module of about 520 lines (issue 26): one benchmark, read top to bottom: its config,
+the grasp geometry, its two sources of grasps (simulated, or a dataset), the analysis and the
+outputs, each used by the next only.
 """
 
 from __future__ import annotations

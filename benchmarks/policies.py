@@ -15,12 +15,14 @@ from bayesgrasp.core.errors import InputError
 NETWORKS = ("gre", "scg", "vision")
 """Subfolders of a models folder, one per network, each holding ``model.pt``."""
 
-CONFIG_NETWORK = {"bayesian": "scg", "vision_based": "vision", "bayesian_best": "scg"}
-"""The configuration network of each learned policy (all use the GRE first)."""
+RANKING_NETWORK = {"bayesian": "scg", "vision_based": "vision", "bayesian_best": "scg"}
+"""The network that ranks each learned policy's candidates in its GRE window (phase 2; all use
+the GRE first): the SCG (stable-configuration generation) or the vision-only baseline."""
 
-PRIOR_NETWORK = {"bayesian_best": "vision"}
-"""Learned policies that rank candidates by P_config x P_prior (``policy.TwoPhasePolicy``'s
-``prior_net``): ``bayesian_best`` = GRE + SCG x vision network. Chosen on the candidate-ceiling
+SECOND_FACTOR_NETWORK = {"bayesian_best": "vision"}
+"""Learned policies that rank candidates by the product P_SCG(stable) x P_vision(not falling):
+the network of the second factor (``policy.TwoPhasePolicy``'s ``prior_net``; the paper's prior
+is the tactile one, so it is not called the prior here): ``bayesian_best`` = GRE + SCG x vision network. Chosen on the candidate-ceiling
 benchmark (its own seeds), never on Table I scenes: the product's top candidate succeeded in
 70 % of 20 known scenes against 60 % (vision) and 50 % (SCG), 60 / 60 / 45 % on 20 novel ones."""
 
@@ -50,7 +52,7 @@ def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select:
     "most_confident"). InputError when a learned policy is wanted and ``models`` is None or lacks
     a checkpoint it needs.
     """
-    need = [p for p in wanted if p in CONFIG_NETWORK]
+    need = [p for p in wanted if p in RANKING_NETWORK]
     if not need:
         return {}
     if models is None:
@@ -58,13 +60,17 @@ def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select:
             f"policies {', '.join(need)} need --models DIR (gre/, scg/, vision/ with model.pt); "
             "or choose --policies random,heuristic,oracle"
         )
-    required = {"gre"} | {CONFIG_NETWORK[p] for p in need} | {PRIOR_NETWORK[p] for p in need if p in PRIOR_NETWORK}
+    required = (
+        {"gre"}
+        | {RANKING_NETWORK[p] for p in need}
+        | {SECOND_FACTOR_NETWORK[p] for p in need if p in SECOND_FACTOR_NETWORK}
+    )
     files = checkpoint_files(models, sorted(required))
     from bayesgrasp.policy import load_policy
 
     out = {}
     for p in ("bayesian", "vision_based", "bayesian_best"):  # the order the CLI always loaded them in
         if p in need:
-            prior = files[PRIOR_NETWORK[p]] if p in PRIOR_NETWORK else None
-            out[p] = load_policy(files["gre"], files[CONFIG_NETWORK[p]], select=select, prior_checkpoint=prior).grasp
+            prior = files[SECOND_FACTOR_NETWORK[p]] if p in SECOND_FACTOR_NETWORK else None
+            out[p] = load_policy(files["gre"], files[RANKING_NETWORK[p]], select=select, prior_checkpoint=prior).grasp
     return out

@@ -60,6 +60,10 @@ absolute differences over the known objects; the dataset path, its ``world`` att
 when absent) and the package versions) and ``published_vpt.png`` (two panels, P(stable | held)
 and P(held | closed): per object our share beside the published one, with their 95 %
 intervals). Both or neither. Reads only the grasp tables: seconds.
+
+Why one module of about 580 lines (issue 26): one comparison, read top to bottom: the class
+shares with their intervals, reading the authors' published folder, the per-object comparison,
+and its table, figure and command; each part is used by the next only.
 """
 
 from __future__ import annotations

@@ -93,13 +93,15 @@ class Cell:
         if not objects:
             raise ValueError("a cell needs at least one object")
         self.config = config
-        self.cm: CellModel = build_cell_model(
+        self.cell_model: CellModel = build_cell_model(
             objects, config.gripper, config.tactile, config.camera, config.scene, config.physics, config.ur5
         )
-        self.model = self.cm.model
-        self.index = self.cm.index
-        self.kin = ArmKinematics(self.model, self.index.arm_qpos_adr, self.index.arm_dof_adr, self.index.tcp_site)
-        self.q_home = self.kin.ik(
+        self.model = self.cell_model.model
+        self.index = self.cell_model.index
+        self.kinematics = ArmKinematics(
+            self.model, self.index.arm_qpos_adr, self.index.arm_dof_adr, self.index.tcp_site
+        )
+        self.q_home = self.kinematics.ik(
             np.asarray(config.protocol.home_tcp_m),
             top_down_rotation(0.0),
             np.array([np.pi, -1.57, 1.57, -1.57, -1.57, 0.0]),
@@ -138,7 +140,7 @@ class Cell:
         """Place every object (seeded, or at ``poses_xyyaw`` (n, 3): x, y [m], yaw [rad]),
         let them settle with the arm at home, and take the global RGB-D image."""
         rng = np.random.default_rng(seed)
-        objs = self.cm.objects
+        objs = self.cell_model.objects
         if poses_xyyaw is None:
             poses_xyyaw = sample_placement(
                 objs, self.config.scene.workspace_center_xy_m, self.config.scene.workspace_size_m, rng
@@ -255,7 +257,7 @@ class Cell:
         if proto.preopen:
             opening = finger_opening(scene.depth, self.config.camera, self.config.gripper, proto, pos, yaw)
         plan = plan_trial(
-            self.kin, self.q_home, pos, yaw, proto, self.config.gripper, self.control_dt_s, opening=opening
+            self.kinematics, self.q_home, pos, yaw, proto, self.config.gripper, self.control_dt_s, opening=opening
         )
         rot = top_down_rotation(yaw)
         q = np.zeros(4)

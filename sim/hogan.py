@@ -52,6 +52,10 @@ image, before calibration, noise and rounding: with ``noise_n = 0`` the counts a
 evaluated without re-simulating (benchmarks/tactile_calibration.py).
 
 Cost (one core, CPU MuJoCo 4.0.1): see docs/design-notes/metric_validation.md.
+
+Why one module of about 470 lines (issue 26): Hogan's benchmark is one timeline subclass
+(the shakes after the protocol), its run state and its drop watch, which read each other's
+fields step by step; split apart, each would need the others' internals.
 """
 
 from __future__ import annotations

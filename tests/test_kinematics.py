@@ -22,7 +22,7 @@ def cell():
 def test_every_branch_reaches_the_pose_mujoco_gives(cell):
     """300 random configurations: all their reachable solutions put the TCP where MuJoCo's
     own kinematics put it, to 1e-9 m and 1e-9 in the rotation matrix."""
-    kin = cell.kin
+    kin = cell.kinematics
     rng = np.random.default_rng(0)
     n_solutions = 0
     for _ in range(300):
@@ -41,7 +41,7 @@ def test_every_branch_reaches_the_pose_mujoco_gives(cell):
 def test_the_reference_branch_returns_the_configuration_itself(cell):
     """Away from the singularities (where two branches meet) the solution on the branch of a
     slightly perturbed configuration is that configuration."""
-    kin = cell.kin
+    kin = cell.kinematics
     rng = np.random.default_rng(1)
     keep = []
     for q in rng.uniform(-np.pi, np.pi, (400, 6)):
@@ -60,12 +60,12 @@ def test_the_reference_branch_returns_the_configuration_itself(cell):
 
 
 def test_tool_transform_is_the_tcp_offset_along_tool_z(cell):
-    t = cell.kin.tool
+    t = cell.kinematics.tool
     np.testing.assert_allclose(t[:3, :3], np.eye(3), atol=1e-12)
     np.testing.assert_allclose(t[:3, 3], [0, 0, cell.config.gripper.tcp_offset_m], atol=1e-12)
-    np.testing.assert_allclose(cell.kin.base, np.eye(4), atol=1e-12)
+    np.testing.assert_allclose(cell.kinematics.base, np.eye(4), atol=1e-12)
     q = np.array([0.3, -1.2, 1.4, -1.7, -1.5, 0.4])
-    p, _ = cell.kin.fk(q)
+    p, _ = cell.kinematics.fk(q)
     np.testing.assert_allclose((dh_forward(q) @ t)[:3, 3], p, atol=1e-12)
 
 
@@ -73,7 +73,7 @@ def test_home_and_grasp_poses_keep_the_branch_the_numerical_solver_finds(cell):
     """The damped-least-squares solver started at the nominal home, and from there at grasp
     poses over the workspace, lands on the branch the closed form picks (same shoulder,
     elbow and wrist; angles equal modulo 2 pi)."""
-    kin = cell.kin
+    kin = cell.kinematics
     guess = np.array([np.pi, -1.57, 1.57, -1.57, -1.57, 0.0])
     rot = top_down_rotation(0.0)
     home = np.array(cell.config.protocol.home_tcp_m)
@@ -87,7 +87,7 @@ def test_home_and_grasp_poses_keep_the_branch_the_numerical_solver_finds(cell):
 
 
 def test_straight_line_stays_on_the_line_and_within_the_speed_limit(cell):
-    kin = cell.kin
+    kin = cell.kinematics
     rot = top_down_rotation(0.7)
     p0, p1 = np.array([0.5, 0.05, 0.06]), np.array([0.5, 0.05, 0.16])
     q0 = kin.ik(p0, rot, cell.q_home)
@@ -105,7 +105,7 @@ def test_straight_line_stays_on_the_line_and_within_the_speed_limit(cell):
 
 def test_unreachable_pose_raises(cell):
     with pytest.raises(SimulationError, match="out of the arm's reach"):
-        cell.kin.ik(np.array([1.5, 0.0, 0.2]), top_down_rotation(0.0), cell.q_home)
+        cell.kinematics.ik(np.array([1.5, 0.0, 0.2]), top_down_rotation(0.0), cell.q_home)
 
 
 def test_wrap_to_reference():
@@ -117,7 +117,7 @@ def test_wrap_to_reference():
 
 
 def test_vertical_lines_solve_as_the_general_closed_form(cell):
-    kin = cell.kin
+    kin = cell.kinematics
     rng = np.random.default_rng(4)
     for _ in range(10):
         xy = np.array([rng.uniform(0.35, 0.65), rng.uniform(-0.2, 0.2)])

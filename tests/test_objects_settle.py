@@ -137,7 +137,7 @@ def test_objects_are_placed_apart_inside_the_workspace(known_cells, n, seeds):
     for seed in seeds:
         scene = cell.new_scene(seed)
         assert scene.object_poses.shape == (n, 7)
-        feet = [_footprint(o.extents_m, p[:3], p[3:]) for o, p in zip(cell.cm.objects, scene.object_poses)]
+        feet = [_footprint(o.extents_m, p[:3], p[3:]) for o, p in zip(cell.cell_model.objects, scene.object_poses)]
         for k, foot in enumerate(feet):
             off = np.abs(foot - (cx, cy))
             assert np.all(off <= half), f"seed {seed}: {cell.index.object_names[k]} leaves the workspace"

@@ -24,7 +24,7 @@ CENTRE = np.array([[0.5, 0.0, 0.0]])  # workspace centre, yaw 0: objects lie alo
 
 def _grasp_at(cell: Cell, scene, along_m: float, angle_deg: float = 0.0) -> Grasp:
     """A grasp ``along_m`` from the object's centre of mass along its axis (world x at yaw 0)."""
-    obj = cell.cm.objects[0]
+    obj = cell.cell_model.objects[0]
     p = scene.object_poses[0]
     u, v = world_to_pixel(cell.config.camera, p[:3] + np.array([obj.com_m[0] + along_m, 0.0, 0.0]), 0.0)[:2]
     return Grasp(float(u), float(v), angle_deg)
@@ -118,7 +118,7 @@ def test_pad_channels_see_the_twist_of_an_off_centre_grasp(bar):
     """The twist about the pad normal carries the load torque: about zero at the centre of mass,
     of opposite signs 30 mm either side, never more than m g d."""
     cell, _, recs = bar
-    w = cell.cm.objects[0].mass_kg * 9.81
+    w = cell.cell_model.objects[0].mass_kg * 9.81
     rows = {k: r.pad_channels for k, r in recs.items()}
     for r in rows.values():
         assert r.shape == (5, len(PAD_CHANNELS)) and r.dtype == np.float32
@@ -130,7 +130,7 @@ def test_pad_channels_see_the_twist_of_an_off_centre_grasp(bar):
     # how the weight splits between the two pads is statically indeterminate (the strip's share
     # may even be negative while the other pad carries more than the weight); what physics fixes
     # is that the strip's shear stays inside its friction cone: |shear| < mu x grip force
-    mu, grip = cell.cm.objects[0].friction[0], cell.config.gripper.grip_force_n
+    mu, grip = cell.cell_model.objects[0].friction[0], cell.config.gripper.grip_force_n
     for r in rows.values():
         shear = np.hypot(r[:, PAD_CHANNELS.index("shear_along_n")], r[:, PAD_CHANNELS.index("shear_across_n")])
         assert np.all(shear < mu * grip * 1.05)

@@ -114,7 +114,7 @@ def test_clamped_opening_raises_the_pregrasp_over_what_is_under_a_finger(box):
     assert plan.opening.width_m == STROKE_M
     tip_above_box = plan.opening.pregrasp_z_min_m - cell.config.gripper.pad_length_m / 2 - 0.070
     assert tip_above_box == pytest.approx(cell.config.protocol.fingertip_clearance_m, abs=0.002)
-    p_start, _ = cell.kin.fk(plan.q_start)
+    p_start, _ = cell.kinematics.fk(plan.q_start)
     assert p_start[2] >= plan.opening.pregrasp_z_min_m - 1e-9
     assert pose[2] < 0.03  # the grasp itself is low, beside the box
     rec = cell.run_trial(scene, g, seed=1)

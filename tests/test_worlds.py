@@ -64,7 +64,7 @@ def test_the_paper_plan_follows_the_authors_code(paper_cell):
     for s in plan.segments[-4:]:
         assert s.settle_min == s.settle_max == 0 and s.read == s.name  # read on arrival
     dt = plan.dt_s
-    kin = paper_cell.kin
+    kin = paper_cell.kinematics
     # the strokes: vertical, 200 mm up then 276 mm down and up, at most 3 m/s^2 and 1.8 m/s
     ee1 = plan.segment("ee_move_1")
     tcp = np.array([kin.fk(q)[0] for q in ee1.q[: ee1.n_motion]])

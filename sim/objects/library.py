@@ -16,6 +16,10 @@ docs/design-notes/objects.md.
 Collision: exact MuJoCo primitives where the object is a box or cylinders; otherwise each
 convex part is its own hull and each non-convex part is split by CoACD (``bayesgrasp.sim.objects.hulls``,
 cached on disk).
+
+Why one module of about 630 lines (issue 26): it is the catalogue of the ten objects, one
+builder of 30-50 lines each, and the mesh helpers they share; a reader compares the builders
+with each other and with Table I's sizes, so they stay side by side.
 """
 
 from __future__ import annotations
