@@ -173,6 +173,17 @@ def test_run_table1_end_to_end_with_stub_learned_policies(tmp_path):
         assert len(list(csv.DictReader(fh))) == len(res.attempts)
 
 
+def test_the_result_goes_to_json_and_back_equal(tiny):
+    cfg, res, paths = tiny
+    back = Table1Result.from_json(paths["_result.json"].read_text())
+    assert back.config == cfg and back.objects == res.objects and back.scenes_used == res.scenes_used
+    as_json = [json.dumps(dataclasses.asdict(a)) for a in res.attempts]  # NaN scores compare equal here
+    assert [json.dumps(dataclasses.asdict(a)) for a in back.attempts] == as_json
+    obj = res.objects["known"][0]
+    k, n = res.successes("known", "heuristic", obj)
+    assert back.rate("known", "heuristic", obj) == res.rate("known", "heuristic", obj) == k / n
+
+
 def test_a_policy_with_its_attempts_on_every_object_stops(tiny):
     cfg, res, _ = tiny
     names = res.objects["known"]
