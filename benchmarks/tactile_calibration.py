@@ -10,7 +10,7 @@ extra shaking), keeps each read's weighted taxel loads [N] (``HoganResult.taxel_
 and for every candidate calibration computes the tactile images exactly as the strip would
 (``clip(rint(counts_per_n * load), 0, 1023)`` when noise_n is 0: counts are linear in
 counts_per_n before rounding and clipping, and the physics does not depend on it), scores
-them, and compares the metric's class with the truth class (``bayesgrasp/truth_class.py``).
+them, and compares the metric's class with the truth class (``bayesgrasp/core/truth_class.py``).
 A few calibrations are re-simulated from scratch to check that the rescaled images are the
 simulated ones, bit for bit. With ``noise_n`` > 0 the noise is drawn here (seeded), with the
 strip's distribution but not its draw order.
@@ -276,7 +276,7 @@ def run(
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     rows, extra = collect(config.trials, seed, progress)
-    arr = extra["arrays"]
+    arr = extra.arrays
     t_sim = time.perf_counter() - t0
     sweep = []
     grid = sorted(set(config.counts_per_n_grid) | {float(reference_counts_per_n)})
@@ -307,7 +307,7 @@ def run(
         config.resimulate_trials,
         config.trials.world,
     )
-    cell_cpn = extra["cell_config"]["tactile"]["counts_per_n"]
+    cell_cpn = extra.cell_config["tactile"]["counts_per_n"]
     summary = {
         "preset": config.preset,
         "seed": seed,
@@ -344,7 +344,7 @@ def run(
             "benchmark": "tactile_calibration",
             "seed": seed,
             "config": config.to_dict(),
-            "cell_config": extra["cell_config"],
+            "cell_config": extra.cell_config,
             "mujoco": mujoco.__version__,
             "command": f"python -m bayesgrasp.benchmarks.tactile_calibration --preset {config.preset} --seed {seed}",
         },
