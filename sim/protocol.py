@@ -1,5 +1,10 @@
 """The grasp-and-shake protocol of the paper (Sec. III.A), as a reference trajectory.
 
+Why one module of about 550 lines: it holds the protocol's configuration (every timing and
+amplitude, both named schemes and their checks) and the one planner that turns it into segments;
+splitting the planner from the scheme it plans would put each half's invariants in the other's
+file.
+
 Segments, in order; each is a motion followed by a settle, and the simulation is read at
 the end of the segments marked READ:
   pregrasp   ``start="pregrasp"``: the arm is *set* at the pregrasp configuration
@@ -9,8 +14,8 @@ the end of the segments marked READ:
   descend    straight down to the grasp pose in ``approach_s`` (a pregrasp raised over
              an object under the open fingers: longer, with the same peak acceleration)
   close      grip force on; the fingers close at the set speed and squeeze;     READ close
-  lift_move  straight up by ``lift_height_m`` in ``lift_s``;                     READ hold_start
-  lift       a ``hold_s`` hold (creep is measured over it);                      READ row 0
+  lift       straight up by ``lift_height_m`` in ``lift_s``;                     READ hold_start
+  hold       a ``hold_s`` hold (creep is measured over it);                      READ row 0 ("lift")
   ee_move_1  fast end-effector move up by ``ee_move_m`` (world +z);              READ row 1
   ee_move_2  fast end-effector move back down;                                    READ row 2
   shake_1    fast oscillation of joint ``shake_joints[0]``;                       READ row 3
@@ -90,8 +95,11 @@ from bayesgrasp.sim.trajectory import cartesian_lines, check_speed, joint_move, 
 from bayesgrasp.sim.ur5 import JOINT_NAMES, SPEED_LIMIT_RAD_S
 
 ACTIONS = ("ee_move_1", "ee_move_2", "shake_1", "shake_2")
-PHASES = ("pregrasp", "descend", "close", "lift_move", "lift") + ACTIONS
-READS = ("lift",) + ACTIONS  # reads that become tactile rows 0..4
+PHASES = ("pregrasp", "descend", "close", "lift", "hold") + ACTIONS
+"""The segments of a plan, in order: the ``lift`` moves the grasp up (read ``hold_start`` at its
+end), the ``hold`` keeps it there (read ``lift`` at its end: tactile row 0, the paper's reading
+"after the lift"), then the four actions, each read at its end."""
+READS = ("lift",) + ACTIONS  # reads that become tactile rows 0..4 (read names, not segment names)
 STARTS = ("pregrasp", "home")
 ACTION_SCHEMES = ("text", "authors")
 
@@ -464,9 +472,9 @@ def plan_trial(
     add("close", still, np.zeros((n_close, 6)), q_grasp, close_settle, read="close", grip_ramp=True)
     q, qd = lines[1]
     q_lift = q[-1]
-    add("lift_move", q, qd, q_lift, settle, read="hold_start")
+    add("lift", q, qd, q_lift, settle, read="hold_start")
     n_hold = max(1, _samples(cfg.hold_s, dt_s))
-    add("lift", np.repeat(q_lift[None], n_hold, 0), np.zeros((n_hold, 6)), q_lift, (0.0, 0.0), read="lift")
+    add("hold", np.repeat(q_lift[None], n_hold, 0), np.zeros((n_hold, 6)), q_lift, (0.0, 0.0), read="lift")
     if cfg.actions == "authors":
         _authors_actions(add, kin, q_lift, lifted, rot, cfg, dt_s)
     else:

@@ -54,8 +54,8 @@ def test_full_protocol_keeps_the_original_segment_lengths(box):
         "pregrasp": 700,
         "descend": 325,
         "close": 312,
-        "lift_move": 325,
-        "lift": 125,
+        "lift": 325,
+        "hold": 125,
         "ee_move_1": 150,
         "ee_move_2": 150,
         "shake_1": 325,
@@ -131,7 +131,7 @@ def test_measured_settles_end_early_when_at_rest_and_at_the_cap_otherwise(box):
     seg = {s.name: s for s in plan.segments}
     settles = {name: length - seg[name].n_motion * proto.control_substeps for name, (_, length) in res.segments.items()}
     assert settles["shake_2"] < cap  # a held box comes to rest after the shake
-    assert all(0 <= settles[n] <= cap for n in ("descend", "lift_move", "ee_move_1", "ee_move_2", "shake_1"))
+    assert all(0 <= settles[n] <= cap for n in ("descend", "lift", "ee_move_1", "ee_move_2", "shake_1"))
     strict = dataclasses.replace(proto, settle_object_m_s=0.0)  # nothing is ever at rest: every settle capped
     cell2 = Cell([get_object("box")], dataclasses.replace(CellConfig(), protocol=strict))
     plan2, _ = cell2.plan(scene, Grasp(*_pixel(cell2, 0.5, 0.0), 90.0))

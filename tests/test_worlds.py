@@ -68,7 +68,7 @@ def test_the_paper_plan_follows_the_authors_code(paper_cell):
     # the strokes: vertical, 200 mm up then 276 mm down and up, at most 3 m/s^2 and 1.8 m/s
     ee1 = plan.segment("ee_move_1")
     tcp = np.array([kin.fk(q)[0] for q in ee1.q[: ee1.n_motion]])
-    z0 = kin.fk(plan.segment("lift").q[-1])[0][2]
+    z0 = kin.fk(plan.segment("hold").q[-1])[0][2]
     assert tcp[-1, 2] - z0 == pytest.approx(0.20, abs=1e-6)
     v = np.diff(tcp[:, 2]) / dt
     assert v.max() <= 1.8 and np.abs(np.diff(v) / dt).max() < 3.0 * 1.05
