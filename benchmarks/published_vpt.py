@@ -65,7 +65,6 @@ intervals). Both or neither. Reads only the grasp tables: seconds.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -75,19 +74,14 @@ from bayesgrasp.core.constants import CLASS_NAMES, N_CLASSES
 from bayesgrasp.core.errors import InputError
 from bayesgrasp.core.options import Parser, run_guarded
 from bayesgrasp.core.outputs import check_dir, staged_dir
+from bayesgrasp.datagen.vpt_lists import AUTHOR_FOLDERS, KNOWN_SPLIT_LISTS, object_of, read_list
+
+__all__ = ["AUTHOR_FOLDERS", "object_of"]  # the list format's names, read in datagen.vpt_lists
 
 PROG = "python -m bayesgrasp.benchmarks.published_vpt"
 REFERENCE_JSON = Path(__file__).with_name("vpt_published.json")
 KNOWN_OBJECTS = ("flashlight", "metal_bar", "screw", "tennis_container", "yogurt")
-AUTHOR_FOLDERS = {
-    "flashlight": "flashlight",
-    "metalbar": "metal_bar",
-    "screw": "screw",
-    "tennis": "tennis_container",
-    "yogurt": "yogurt",
-}
-"""The authors' folder name of each known object -> our name."""
-LIST_FILES = ("train_dataset.txt", "test_dataset.txt")
+LIST_FILES = KNOWN_SPLIT_LISTS
 LABELS = {"training": "training_labels", "raw": "raw_scores"}
 """``--labels`` -> key of the reference JSON."""
 FIGURES = ("p_stable_given_held", "p_held_given_closed")
@@ -188,18 +182,6 @@ def load_reference(labels: str = "training", path: str | Path = REFERENCE_JSON) 
     )
 
 
-def object_of(patch_path: str) -> str | None:
-    """Our name of the known object whose folder is in the authors' ``patch_path`` (the last such
-    path component; ``/`` or ``\\`` separated), None when there is none."""
-    parts = patch_path.replace("\\", "/").split("/")[:-1]  # the folders, not the file name
-    found = [AUTHOR_FOLDERS[p] for p in parts if p in AUTHOR_FOLDERS]
-    return found[-1] if found else None
-
-
-def _short(text: str, n: int = 80) -> str:
-    return repr(text if len(text) <= n else text[:n] + "...")
-
-
 def read_vpt_dir(folder: str | Path, flag: str = "--vpt-dir") -> Published:
     """The training-label counts of the authors' ``VPT Dataset`` folder (``LIST_FILES``; see the
     module docstring): object -> (4,) grasps per class, grasps = patches / 2.
@@ -222,28 +204,10 @@ def read_vpt_dir(folder: str | Path, flag: str = "--vpt-dir") -> Published:
     lines_read, unattributed = {}, 0
     for name in LIST_FILES:
         path = folder / name
-        try:
-            text = path.read_text(encoding="utf-8")
-        except UnicodeDecodeError as exc:
-            raise InputError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})") from None
         n = 0
-        for lineno, line in enumerate(text.splitlines(), 1):
-            line = line.strip()
-            if not line:
-                continue
-            patch, sep, score_text = line.rpartition("#")
-            if not sep or not patch.strip():
-                raise InputError(f"{path}:{lineno}: expected 'path#score', got {_short(line)}")
-            try:
-                score = float(score_text)
-            except ValueError:
-                raise InputError(
-                    f"{path}:{lineno}: the score must be a number in [0, 1], got {_short(score_text)}"
-                ) from None
-            if not (math.isfinite(score) and 0.0 <= score <= 1.0):
-                raise InputError(f"{path}:{lineno}: the score must be in [0, 1], got {score_text.strip()}")
+        for patch, score in read_list(path):
             n += 1
-            obj = object_of(patch.strip())
+            obj = object_of(patch)
             if obj is None:
                 unattributed += 1
                 continue

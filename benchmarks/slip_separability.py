@@ -41,6 +41,7 @@ from bayesgrasp.core.errors import InputError
 from bayesgrasp.core.metric import GraspClass, score_tactile, score_tactile_twist
 from bayesgrasp.core.options import Parser, run_guarded
 from bayesgrasp.core.outputs import check_dir, staged_dir
+from bayesgrasp.core.roc import roc_auc
 from bayesgrasp.core.truth_class import truth_class
 
 PROG = "python -m bayesgrasp.benchmarks.slip_separability"
@@ -89,19 +90,6 @@ def features(counts: np.ndarray, pads: np.ndarray) -> dict[str, np.ndarray]:
         "twist_max": np.abs(tw).max(axis=-1),
         "strip_total_change": total_change(np.asarray(counts, dtype=np.float64).sum(axis=-1)),
     }
-
-
-def roc_auc(positive: np.ndarray, score: np.ndarray) -> float:
-    """Area under the ROC curve of ``score`` for boolean ``positive`` (ties count half); NaN
-    when either class is empty."""
-    from scipy.stats import rankdata
-
-    positive = np.asarray(positive, dtype=bool)
-    n1, n0 = int(positive.sum()), int((~positive).sum())
-    if n1 == 0 or n0 == 0:
-        return float("nan")
-    ranks = rankdata(score)
-    return float((ranks[positive].sum() - n1 * (n1 + 1) / 2) / (n1 * n0))
 
 
 def roc_points(positive: np.ndarray, score: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -198,7 +198,7 @@ def test_report_table_and_json(tmp_path):
     assert lines[6].split()[:6] == ["leave-one-out", "mean", "50%", "0.62", "0.75", "75%"]
     assert r.holdout_mean == 0.5 and r.paper_holdout_mean == pytest.approx(0.745)
     assert r.holdout_balanced_mean == 0.625
-    assert training._no_nan(r.to_dict())["holdout"][1]["test_accuracy"] is None
+    assert training.no_nan(r.to_dict())["holdout"][1]["test_accuracy"] is None
 
 
 def test_classification_figures_balanced_accuracy_auc_and_majority():

@@ -205,7 +205,7 @@ def pretrain(data: vpt.VPTData, cfg: PretrainConfig, out_dir: str | Path, progre
         "torch_version": torch.__version__,
         "dataset": {"schema_version": data.schema_version, "seed": data.seed, "n_scenes": data.n_scenes},
     }
-    (out_dir / "config.json").write_text(json.dumps(training._no_nan(summary), indent=2) + "\n")
+    (out_dir / "config.json").write_text(json.dumps(training.no_nan(summary), indent=2) + "\n")
     return result
 
 
