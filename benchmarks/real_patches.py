@@ -81,6 +81,8 @@ class RealPatchesConfig:
     epochs: int | None = None
     num_threads: int | None = None
     weights_path: str | None = None
+    input_px: int | None = None
+    class_weighting: bool = True
 
     def __post_init__(self) -> None:
         if self.model not in MODELS:
@@ -94,6 +96,8 @@ class RealPatchesConfig:
             raise InputError(f"--seed must be an integer >= 0, got {self.seed!r}")
         if self.epochs is not None and not (1 <= self.epochs <= 10_000):
             raise InputError(f"--epochs must be in 1..10000, got {self.epochs}")
+        if self.input_px is not None and not (32 <= self.input_px <= 224):
+            raise InputError(f"--input-px must be in 32..224, got {self.input_px}")
 
     def train_config(self, patch_px: int | None = None):
         """The ``TrainConfig`` of every training: the quick preset's schedule with ``arch``'s network."""
@@ -107,6 +111,9 @@ class RealPatchesConfig:
             over.update(epochs=self.epochs, min_epochs=min(20, self.epochs))
         if self.weights_path is not None:
             over["weights_path"] = self.weights_path
+        if self.input_px is not None:
+            over["input_px"] = self.input_px
+        over["class_weighting"] = self.class_weighting
         return TrainConfig.quick(**over)
 
 
@@ -236,6 +243,30 @@ def side_by_side(path: Path, folder, real_entries, sim_data, sim_grasps, rng, pe
     fig.savefig(path, dpi=110)
 
 
+def _meta(kind: str, cfg, f, world: str | None) -> dict:
+    """The checkpoint metadata of ``learning.checkpoints`` for the network of ``FitResult`` ``f``."""
+    from bayesgrasp.learning import networks
+    from bayesgrasp.learning.checkpoints import CHECKPOINT_FORMAT
+
+    mk = networks.model_kind(kind)
+    return {
+        "format": CHECKPOINT_FORMAT,
+        "config": dataclasses.asdict(cfg.resolved(kind)),
+        "model_kind": kind,
+        "arch": cfg.arch,
+        "backbone": f.model.backbone_name,
+        "input_px": f.model.input_px,
+        "patch_px": f.model.patch_px,
+        "channels": f.model.channels,
+        "label_rule": mk.label_rule,
+        "threshold": mk.threshold,
+        "seed": cfg.seed,
+        "weights_source": f.weights_source,
+        "holdout_object": None,
+        "world": world,
+    }
+
+
 def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
     """Every training and figure of ``config``, written into ``out_tmp``; returns the JSON document."""
     import numpy as np
@@ -243,7 +274,7 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
     from bayesgrasp import __version__
     from bayesgrasp.core.paper import paper_holdout_accuracy, paper_known_accuracy
     from bayesgrasp.learning import networks
-    from bayesgrasp.learning.checkpoints import CHECKPOINT_FORMAT, save_checkpoint
+    from bayesgrasp.learning.checkpoints import save_checkpoint
     from bayesgrasp.learning.fitting import materialise, predict, write_history
     from bayesgrasp.learning.metrics import classification_figures
     from bayesgrasp.learning.real_patches import REAL_MM_PER_PX, REAL_PATCH_MM, VPTFolder, straddling_grasps
@@ -263,7 +294,11 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
     lists = [train_list.summary(), test_list.summary()]
     rows, results = [], {}
     known_fit = None
-    title = f"{kind} ({networks.model_kind(kind).label_rule}), arch {config.arch}"
+    rc = cfg.resolved(kind)
+    title = (
+        f"{kind} ({networks.model_kind(kind).label_rule}), arch {config.arch} ({rc.arch}, {rc.input_px} px"
+        f"{', class-weighted' if rc.class_weighting else ', unweighted'})"
+    )
 
     def seeded(split: str) -> np.random.Generator:
         return np.random.default_rng(np.random.SeedSequence(config.seed, spawn_key=(SPLITS.index(split),)))
@@ -287,23 +322,7 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
         write_history(list(f.history), out_tmp, f"{title}: known split", f.best_epoch)
         (out_tmp / "history.csv").rename(out_tmp / "curves_known.csv")
         (out_tmp / "history.png").rename(out_tmp / "curves_known.png")
-        meta = {
-            "format": CHECKPOINT_FORMAT,
-            "config": dataclasses.asdict(cfg.resolved(kind)),
-            "model_kind": kind,
-            "arch": cfg.arch,
-            "backbone": f.model.backbone_name,
-            "input_px": f.model.input_px,
-            "patch_px": f.model.patch_px,
-            "channels": f.model.channels,
-            "label_rule": networks.model_kind(kind).label_rule,
-            "threshold": networks.model_kind(kind).threshold,
-            "seed": cfg.seed,
-            "weights_source": f.weights_source,
-            "holdout_object": None,
-            "world": "real (the authors' VPT patches)",
-        }
-        save_checkpoint(out_tmp / "known_model.pt", meta, f.model)
+        save_checkpoint(out_tmp / "known_model.pt", _meta(kind, cfg, f, "real (the authors' VPT patches)"), f.model)
     if "grouped" in config.splits:
         pool = list(train_list.present) + list(test_list.present)
         share = len(test_list.present) / len(pool)
@@ -403,6 +422,7 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
             "trained_on_sim_evaluated_on_real": s2r,
             "trained_on_real_evaluated_on_sim_test": r2s,
         }
+        save_checkpoint(out_tmp / "sim_model.pt", _meta(kind, scfg, sf, sim.world), sf.model)
         write_history(list(sf.history), out_tmp, f"{title}: trained on simulated data", sf.best_epoch)
         (out_tmp / "history.csv").rename(out_tmp / "curves_sim.csv")
         (out_tmp / "history.png").rename(out_tmp / "curves_sim.png")
@@ -469,6 +489,8 @@ def main(argv: list[str] | None = None) -> int:
             epochs=a.epochs,
             num_threads=a.threads,
             weights_path=a.weights,
+            input_px=a.input_px,
+            class_weighting=not a.unweighted,
         )
         if a.sim_data is not None and not Path(a.sim_data).is_file():
             raise InputError(f"--sim-data {a.sim_data}: file not found")

@@ -167,6 +167,8 @@ def test_the_benchmark_trains_on_the_folder_and_both_ways_against_a_simulated_fi
         "curves_grouped.png",
         "curves_loo_screw.png",
         "sim_vs_real_patches.png",
+        "sim_model.pt",
+        "known_model.pt",
     ):
         assert (out / name).is_file(), name
     assert "| known (published lists) | 54 / 32 |" in (out / "results.md").read_text()  # 5 of 32 grasps validate
