@@ -177,7 +177,7 @@ def format_table(rows: list[dict], title: str) -> list[str]:
     lines = [
         f"### {title}",
         "",
-        "| split | train / test patches | test stable share | train acc. | test acc. | balanced acc. | AUC "
+        "| split | train / test patches | test positive share | train acc. | test acc. | balanced acc. | AUC "
         "| majority | paper acc. |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
@@ -475,6 +475,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--threads", type=int, help="torch CPU threads (default: torch's)")
     p.add_argument(
         "--weights", metavar="PATH", help="ImageNet state dict for --arch compact/paper (default: the cache)"
+    )
+    p.add_argument(
+        "--input-px", type=int, help="network input side [px] (default: the arch's, 32 quick / 64 compact / 224 paper)"
+    )
+    p.add_argument(
+        "--unweighted",
+        action="store_true",
+        help="no class weighting of the loss (the quick preset weights by inverse class frequency; the paper does not)",
     )
     a = p.parse_args(argv)
 
