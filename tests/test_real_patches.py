@@ -146,7 +146,7 @@ def test_the_benchmark_trains_on_the_folder_and_both_ways_against_a_simulated_fi
     sim = tmp_path / "sim.h5"
     write_synthetic_vpt(sim, n_scenes=4, grasps_per_scene=8)  # screw and metal_bar scenes
     out = tmp_path / "out"
-    args = ["--vpt-dir", str(folder), "--out", str(out), "--epochs", "6", "--sim-data", str(sim), "--threads", "2"]
+    args = ["--vpt-dir", str(folder), "--out", str(out), "--epochs", "6", "--sim-data", str(sim), "--threads", "1"]
     assert main(args) == 0
     doc = json.loads((out / "results.json").read_text())
     known = doc["splits"]["known"]
