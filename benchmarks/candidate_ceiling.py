@@ -278,7 +278,7 @@ def in_window_auc(pooled: dict, models: Path | str) -> dict:
     P(stable) for "stable", over every candidate of every window (pooled) and as the mean over the
     windows holding both kinds; beside each network's AUC on its dataset's test split (its
     checkpoint's ``config.json``), which asks the same question of the dataset's grasps."""
-    from bayesgrasp.learning.training import roc_auc
+    from bayesgrasp.core.roc import roc_auc
 
     out = {}
     for key, net, p_key, label in (
