@@ -44,7 +44,8 @@ from bayesgrasp.core.version import package_version
 
 @dataclass(frozen=True)
 class Preset:
-    """Sizes of every stage. ``quick`` fits 15 minutes on 2 CPU cores; ``paper`` is the paper's.
+    """Sizes of every stage. ``quick`` was sized for 15 minutes on 2 CPU cores (at 2 ms steps; the
+    ``paper`` world's 1 ms steps take it to an estimated 25-30 minutes, README); ``paper`` is the paper's.
 
     ``train_base``: the ``learning.training.TrainConfig`` the three networks' trainings start from:
     ``"quick"``, ``TrainConfig.quick`` (the plain CNN at 32 px, early stopping on a validation
@@ -101,7 +102,7 @@ command that measures it; ``tiny`` runs the stage on one scene per set, ``paper`
 
 PRESETS = {
     # the paper's data size (5 x 300 grasps, 3000 with the 180 deg copies), networks trained to
-    # convergence, Table I with 30 attempts per object and policy: 15 minutes on 2 CPU cores
+    # convergence, Table I with 30 attempts per object and policy (timing: README)
     "quick": Preset(
         "quick",
         grasps_per_object=300,
