@@ -1,5 +1,9 @@
 """The simulated grasp cell: build it with objects, make scenes, run grasp trials.
 
+Why about 480 lines (issue 26): the cell keeps what composes a trial (placement, planning, the
+protocol's timelines with the empty-close stop, records); reading, truth and rendering are modules
+of their own (``sim.reading``, ``sim.truth``, ``sim.rendering``).
+
     from bayesgrasp.sim import Cell, Grasp
     from bayesgrasp.sim.objects import get_object
     cell = Cell([get_object("box")])
