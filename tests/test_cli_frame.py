@@ -15,8 +15,10 @@ import resource
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
+from queue import Queue
 
 import pytest
 from test_train_cli import write_synthetic_vpt
@@ -242,10 +244,25 @@ def _bayesgrasp_at(module: str, name: str, hold: bool, *args: str, cwd: Path) ->
         preexec_fn=_default_sigint,
     )
     lines: list[str] = []
+    # stderr is read by a thread up to the mark, so that a child that never reaches the point (a
+    # hook on a name the code no longer calls) fails the test at the timeout instead of blocking
+    # it in readline
+    queue: Queue[str] = Queue()
+
+    def pump() -> None:
+        for line in iter(proc.stderr.readline, ""):
+            queue.put(line)
+            if line == MARK + "\n":
+                return
+
+    threading.Thread(target=pump, daemon=True).start()
 
     def marked() -> bool:
-        lines.append(proc.stderr.readline())
-        return lines[-1] == MARK + "\n"
+        while not queue.empty():
+            lines.append(queue.get())
+            if lines[-1] == MARK + "\n":
+                return True
+        return False
 
     _wait_for(marked, proc, 300)
     return proc, lines[:-1]
@@ -299,7 +316,7 @@ def test_ctrl_c_in_train_writes_nothing(tmp_path):
     # the known point: the first epoch's figures are computed (training is under way; 5000 epochs
     # cannot end before the signal)
     proc, lines = _bayesgrasp_at(
-        "bayesgrasp.learning.training", "classification_figures", False, *args, "--out", "runs/scg", cwd=tmp_path
+        "bayesgrasp.learning.fitting", "classification_figures", False, *args, "--out", "runs/scg", cwd=tmp_path
     )
     (estimate,) = [line for line in lines if line.startswith("estimate:")]
     assert "5000 epochs x " in estimate and " min on CPU (2 cores)" in estimate
