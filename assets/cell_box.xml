@@ -16,6 +16,7 @@
 
   <worldbody>
     <geom name="table" size="0.55 0.6 0.02" pos="0.35 0 -0.02" type="box" friction="0.5" solmix="1000" solref="0.01" solimp="0.95 0.99" rgba="0.78 0.74 0.66 1"/>
+    <geom name="floor" size="0 0 1" pos="0 0 -0.75" type="plane" friction="0.5" solmix="1000" solref="0.01" solimp="0.95 0.99" rgba="0.35 0.35 0.38 1"/>
     <camera name="top" quat="0.707107 0 0 -0.707107" pos="0.5 0 0.924" fovy="18.4416"/>
     <camera name="side" quat="0.82126 0.570554 0 0" pos="0.5 -0.95 0.45"/>
     <light name="key" pos="0.6 0.3 1.6" dir="-0.09759 -0.19518 -0.9759" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>
