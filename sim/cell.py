@@ -382,7 +382,8 @@ class Cell:
             if after_read is not None:
                 after_read(i, name, t, data, rd)
             if stop_empty_close and name == "close" and self._closed_on_nothing(data, rd):
-                for later in [s.read for s in plans[i].segments if s.read][1:]:
+                names = [s.read for s in plans[i].segments if s.read]
+                for later in names[names.index("close") + 1 :]:
                     reads[i][later] = self.reader.empty_read(rd, rngs[i])
                 return True
             return False
