@@ -277,7 +277,7 @@ def in_window_auc(pooled: dict, models: Path | str) -> dict:
     of the vision network's P(held) for "the target held" (slippery or stable) and of the SCG's
     P(stable) for "stable", over every candidate of every window (pooled) and as the mean over the
     windows holding both kinds; beside each network's AUC on its dataset's test split (its
-    checkpoint's ``config.json``), which asks the same question of the dataset's grasps."""
+    training's ``results.json``), which asks the same question of the dataset's grasps."""
     from bayesgrasp.core.roc import roc_auc
 
     out = {}
@@ -289,9 +289,9 @@ def in_window_auc(pooled: dict, models: Path | str) -> dict:
         y = [np.asarray(x, dtype=bool) for x in pooled[label]]
         per = [roc_auc(b, a) for a, b in zip(p, y) if 0 < b.sum() < len(b)]
         test = None
-        cfg_file = Path(models) / net / "config.json"
-        if cfg_file.is_file():
-            test = json.loads(cfg_file.read_text()).get("test", {}).get("auc")
+        results_file = Path(models) / net / "results.json"
+        if results_file.is_file():
+            test = json.loads(results_file.read_text()).get("test", {}).get("auc")
         pooled_auc = roc_auc(np.concatenate(y), np.concatenate(p)) if y else float("nan")
         out[key] = {
             "pooled": pooled_auc if np.isfinite(pooled_auc) else None,

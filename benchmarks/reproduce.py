@@ -348,7 +348,7 @@ class Pipeline:
     def _models(folder: Path, evals: dict[str, Path]) -> None:
         for m, src in evals.items():
             (folder / m).mkdir(parents=True, exist_ok=True)
-            for name in ("model.pt", "config.json", "history.csv", "history.png"):
+            for name in ("model.pt", "config.json", "results.json", "history.csv", "history.png"):
                 if (src / "known" / name).exists():
                     shutil.copy2(src / "known" / name, folder / m / name)
 

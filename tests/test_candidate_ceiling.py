@@ -77,7 +77,7 @@ def test_in_window_auc_pools_the_candidates_beside_the_test_split(ran, tmp_path)
     doc, models = ran[0], ran[1]
     a = doc["summary"]["in_window_auc"]
     for key, net in (("vision_held", "vision"), ("scg_stable", "scg")):
-        want = json.loads((models / net / "config.json").read_text())["test"]["auc"]
+        want = json.loads((models / net / "results.json").read_text())["test"]["auc"]
         assert a[key]["test_split"] == pytest.approx(want, nan_ok=True)
         assert a[key]["windows_with_both"] <= 2
     # the SCG ranks the one stable candidate first (AUC 1), the vision network last (AUC 0)

@@ -127,7 +127,16 @@ def test_every_option_with_a_default_shows_it_in_help():
 def test_help_shows_the_issue_s_missing_defaults_and_the_presets(capsys):
     for argv, pieces in (
         (["table1", "--help"], ["--attempts N", "(default: 50)", "(default: random)", "(default: 8)", "(default: 30)"]),
-        (["reproduce", "--help"], ["{quick,tiny,paper}", "(default: quick)", "README gives the measured time"]),
+        (
+            ["reproduce", "--help"],
+            # the world the presets run in, not the package's default world
+            [
+                "{quick,tiny,paper}",
+                "(default: quick)",
+                "README gives the measured time",
+                "(default: the preset's: paper)",
+            ],
+        ),
         (["train", "--help"], ["(paper: 165)", "(default: compact)", "--quick"]),
         (["datagen", "--help"], ["(default: 10)", "(default: local)", "--progress, --no-progress"]),
     ):

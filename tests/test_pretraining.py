@@ -9,6 +9,7 @@ an RGB one cannot see when the colours carry no signal.
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -63,6 +64,10 @@ def test_pretraining_beats_a_constant_answer_and_starts_a_classifier(tmp_path):
     cfg = pretraining.PretrainConfig(n_patches=500, epochs=10, batch_size=32, height_grid=8, seed=3)
     r = pretraining.pretrain(d, cfg, tmp_path / "pre", progress=False)
     assert r.validation_rmse_mm < 0.65 * r.constant_rmse_mm, r  # measured 0.45
+    made_by = json.loads((tmp_path / "pre" / "config.json").read_text())
+    results = json.loads((tmp_path / "pre" / "results.json").read_text())
+    assert made_by["config"]["seed"] == 3 and "validation_rmse_mm" not in made_by
+    assert results["validation_rmse_mm"] == r.validation_rmse_mm and "config" not in results
     ckpt = training.read_checkpoint(r.checkpoint)
     assert ckpt["model_kind"] == pretraining.PRETEXT_KIND and ckpt["config"]["seed"] == 3
     with pytest.raises(InputError, match="pretraining checkpoint"):

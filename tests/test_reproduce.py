@@ -89,6 +89,8 @@ def test_every_output_file_is_written(tiny_run):
         "models/gre/model.pt",
         "models/scg/model.pt",
         "models/vision/model.pt",
+        "models/scg/config.json",
+        "models/scg/results.json",
         "metric/summary.json",
         "metric/scatter.png",
         "metric/confusion.csv",

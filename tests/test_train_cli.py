@@ -117,21 +117,24 @@ def trained(data_file, tmp_path_factory):
 
 def test_train_writes_checkpoint_curves_and_config(trained, data_file):
     out = trained["scg"]
-    for name in ("model.pt", "config.json", "history.csv", "history.png"):
+    for name in ("model.pt", "config.json", "results.json", "history.csv", "history.png"):
         assert (out / name).is_file(), name
     meta = json.loads((out / "config.json").read_text())
+    res = json.loads((out / "results.json").read_text())
     assert meta["model_kind"] == "scg" and meta["arch"] == "compact" and meta["backbone"] == "mobilenet_v3_small"
     assert meta["config"]["epochs"] == 3 and meta["config"]["batch_size"] == 8 and meta["seed"] == 4
-    assert meta["split"] == "by grasp" and meta["holdout_object"] is None
+    assert res["split"] == "by grasp" and res["holdout_object"] is None and meta["holdout_object"] is None
+    # what made it and what it gave, each in its own file
+    assert "test" not in meta and "n_train" not in meta and "config" not in res
     # 32 grasps x 2 (180-degree copies), 20 % of the grasps (with both copies) in the test set
-    assert meta["n_train"] + meta["n_test"] == 64 and meta["n_test"] == 12
+    assert res["n_train"] + res["n_test"] == 64 and res["n_test"] == 12
     assert meta["weights_source"].startswith(("scratch:", "imagenet:"))
     with open(out / "history.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert [int(r["epoch"]) for r in rows] == [1, 2, 3]
     ckpt = torch.load(out / "model.pt", weights_only=True)
     assert ckpt["config"] == meta["config"] and ckpt["model_kind"] == "scg"
-    assert json.loads((trained["gre"] / "config.json").read_text())["split"] == "by scene"
+    assert json.loads((trained["gre"] / "results.json").read_text())["split"] == "by scene"
     assert json.loads((trained["vision"] / "config.json").read_text())["threshold"] == 0.5
 
 
@@ -166,7 +169,8 @@ def test_train_prints_weights_source_split_and_accuracy(data_file, tmp_path, cap
     meta = json.loads((tmp_path / "config.json").read_text())
     # --quick sets the plain CNN and the 160 px patch; --epochs overrides its 60 epochs
     assert meta["config"]["epochs"] == 1 and meta["config"]["patch_px"] == 160 and meta["arch"] == "cnn"
-    assert meta["holdout_object"] == "metal_bar" and meta["n_test"] == 32  # 16 grasps x 2 copies
+    assert meta["holdout_object"] == "metal_bar"
+    assert json.loads((tmp_path / "results.json").read_text())["n_test"] == 32  # 16 grasps x 2 copies
     assert meta["weights_source"] in lines[1]
 
 

@@ -48,14 +48,15 @@ def test_short_training_fits_32_samples(fitted):
 def test_outputs_written(fitted):
     result, cfg = fitted
     out = result.out_dir
-    for name in ("model.pt", "config.json", "history.csv", "history.png"):
+    for name in ("model.pt", "config.json", "results.json", "history.csv", "history.png"):
         assert (out / name).is_file(), name
     meta = json.loads((out / "config.json").read_text())
+    res = json.loads((out / "results.json").read_text())
     assert meta["model_kind"] == "scg" and meta["arch"] == "compact" and meta["seed"] == 3
     assert meta["label_rule"] == "grasp patch: 1 if score > 0.85 else 0" and meta["threshold"] == 0.85
     assert meta["config"]["batch_size"] == 8 and meta["config"]["epochs"] == 12
     assert meta["weights_source"].startswith(("scratch:", "imagenet:"))
-    assert meta["n_train"] == 32 and meta["train_accuracy"] == result.train_accuracy
+    assert res["n_train"] == 32 and res["train_accuracy"] == result.train_accuracy
     with open(out / "history.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == 12 and set(rows[0]) == {
@@ -239,9 +240,9 @@ def test_validation_split_early_stopping_keeps_the_best_epoch(tmp_path):
     vals = [h.validation_loss for h in r.history]
     assert r.best_epoch == 1 + int(np.argmin(vals))
     assert len(r.history) < 30 and len(r.history) - r.best_epoch == 3  # stopped 3 epochs after the best
-    meta = json.loads((tmp_path / "config.json").read_text())
-    assert meta["best_epoch"] == r.best_epoch and meta["n_validation"] == 12
-    assert set(meta["test"]) >= {"accuracy", "balanced_accuracy", "auc", "majority_accuracy"}
+    res = json.loads((tmp_path / "results.json").read_text())
+    assert res["best_epoch"] == r.best_epoch and res["n_validation"] == 12
+    assert set(res["test"]) >= {"accuracy", "balanced_accuracy", "auc", "majority_accuracy"}
 
 
 def test_plain_cnn_trains_and_its_checkpoint_keeps_the_patch_size(tmp_path):

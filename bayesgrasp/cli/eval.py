@@ -26,7 +26,7 @@ beside (SCG, score > 0.85: train 92 %, test 86 %; screw 66, yogurt 82, tennis_co
 flashlight 77, metal_bar 83 %; the paper gives none for the GRE or the vision baseline).
 
 Every run is saved as by 'bayesgrasp train': --out/known/ and --out/holdout_<object>/ (model.pt,
-config.json, history.csv, history.png); the table's numbers go to --out/report.json."""
+config.json, results.json, history.csv, history.png); the table's numbers go to --out/report.json."""
 
 EPILOG = """\
 --json prints report.json's content instead of the table: model_kind, train_accuracy,

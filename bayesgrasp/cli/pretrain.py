@@ -12,7 +12,8 @@ Pretrain the backbone of the SCG and the vision network without labels, on the s
 RGB-D images: from the RGB patch of a random grasp configuration (cut as the SCG cuts its
 patches) a network learns the coarse height map of the same square, read from the depth image.
 No grasp trial is used. Writes, in --out, model.pt (a pretext checkpoint: it makes no
-decisions) and config.json (config, sizes, the pretext's error against a constant answer).
+decisions), config.json (what made it: config, versions, dataset) and results.json (sizes,
+the pretext's error against a constant answer).
 Start a training from it with: bayesgrasp train --model scg --init-from OUT/model.pt ..."""
 
 EPILOG = """\
@@ -64,5 +65,7 @@ def run(args: argparse.Namespace) -> int:
         f"height map RMSE: validation {r.validation_rmse_mm:.1f} mm against {r.constant_rmse_mm:.1f} mm for a "
         f"constant answer (train {r.train_rmse_mm:.1f} mm); {r.seconds:.0f} s"
     )
-    print(f"wrote {out / 'model.pt'} and config.json; use it with: bayesgrasp train --init-from {out / 'model.pt'}")
+    print(
+        f"wrote {out / 'model.pt'} , config.json and results.json; use it with: bayesgrasp train --init-from {out / 'model.pt'}"
+    )
     return 0

@@ -54,7 +54,8 @@ def configure(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--seed", type=int, default=0, metavar="S", help="master seed, >= 0")
     p.add_argument("--force", action="store_true", help="rerun every stage, even when its inputs are unchanged")
-    add_world_arg(p)
+    preset_worlds = sorted({x.world for x in PRESETS.values()})
+    add_world_arg(p, shown=f"the preset's: {', '.join(preset_worlds)}")
     p.set_defaults(func=run)
 
 

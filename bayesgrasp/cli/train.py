@@ -15,8 +15,10 @@ from bayesgrasp.core.errors import InputError
 DESCRIPTION = """\
 Train one classifier of the Bayesian Grasp policy (paper Sec. IV) on a VPT dataset file
 (docs/dataset_schema.md) and write, in --out: model.pt (weights + config), config.json
-(config, split sizes, final accuracies, which weights it started from), history.csv and
-history.png (per-epoch loss and accuracy, train and test).
+(what made it: config, network, label rule, seed, which weights it started from, versions,
+dataset), results.json (what it gave: split sizes, epochs, final accuracy, balanced accuracy
+and AUC on train, validation and test), history.csv and history.png (per-epoch loss and
+accuracy, train and test).
 
   gre     grasp region estimation: 100 x 100 px windows, 1 if a grasp with score > 0 lies
           in the window's central region (paper: VGG-16, batch 20)
@@ -260,7 +262,7 @@ def print_result(r, cfg, out: Path) -> None:
     print(f"{r.model.kind}: {r.model.backbone_name} ({cfg.arch}, {r.model.input_px} px), weights: {r.weights_source}")
     print(f"split {_split(r)}: {r.n_train} train / {r.n_test} test samples; {len(r.history)} epochs, {sec:.2f} s/epoch")
     print(f"accuracy: train {pct(r.train_accuracy, 1, suffix=' %')}, test {pct(r.test_accuracy, 1, suffix=' %')}")
-    print(f"wrote {out / r.checkpoint.name}, config.json, history.csv, history.png in {out}")
+    print(f"wrote {out / r.checkpoint.name}, config.json, results.json, history.csv, history.png in {out}")
 
 
 def _split(r) -> str:

@@ -6,11 +6,13 @@ from __future__ import annotations
 import argparse
 
 
-def add_world_arg(p: argparse.ArgumentParser, default: str | None = None) -> None:
-    """Add ``--world NAME`` (choices and their one-line summaries in the help)."""
+def add_world_arg(p: argparse.ArgumentParser, default: str | None = None, shown: str | None = None) -> None:
+    """Add ``--world NAME`` (choices and their one-line summaries in the help). ``shown``: what
+    the help calls the default, where the command's default is not the package's (``reproduce``:
+    its preset's world)."""
     from bayesgrasp.sim.worlds import DEFAULT_WORLD, WORLD_NAMES, worlds_help
 
-    shown = default or DEFAULT_WORLD
+    shown = shown or default or DEFAULT_WORLD
     p.add_argument(
         "--world",
         choices=WORLD_NAMES,

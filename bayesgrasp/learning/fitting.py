@@ -33,6 +33,7 @@ import torch
 from torch.utils.data import Dataset, Subset
 
 from bayesgrasp import __version__
+from bayesgrasp.core.outputs import atomic_write_text
 from bayesgrasp.learning import networks, vpt
 from bayesgrasp.learning.checkpoints import (
     CHECKPOINT_FORMAT,
@@ -343,7 +344,11 @@ def train(
     ``learning.splits.make_splits``, then ``fit``) and write, in ``out_dir``:
 
     - ``model.pt``: the checkpoint (``learning.checkpoints``);
-    - ``config.json``: the same metadata (no weights) plus the split sizes and final figures;
+    - ``config.json``: what made it: the checkpoint's metadata (no weights: the config, the
+      network, the label rule, the seed, where the weights started from, the data's world), the
+      package versions and the dataset's header;
+    - ``results.json``: what it gave: the split and its sizes, the epochs run and kept, and the
+      final figures on the train, validation and test sets (``classification_figures``);
     - ``history.csv`` and ``history.png``: per-epoch loss and accuracy, train and test.
     """
     mk = networks.model_kind(model_kind)
@@ -383,8 +388,15 @@ def train(
         "world": data.world,  # the world the training data came from (sim/worlds.py)
     }
     ckpt = save_checkpoint(out_dir / "model.pt", meta, model)
-    summary = {
+    made_by = {
         **meta,
+        "bayesgrasp_version": __version__,
+        "torch_version": torch.__version__,
+        "dataset": {"schema_version": data.schema_version, "seed": data.seed, "created_by": data.created_by},
+    }
+    results = {
+        "model_kind": model_kind,
+        "holdout_object": holdout_object,
         "split": split_name(model_kind, holdout_object),
         "n_train": len(train_ds),
         "n_validation": len(val_ds),
@@ -397,11 +409,9 @@ def train(
         "train": train_f,
         "validation": val_f,
         "test": test_f,
-        "bayesgrasp_version": __version__,
-        "torch_version": torch.__version__,
-        "dataset": {"schema_version": data.schema_version, "seed": data.seed, "created_by": data.created_by},
     }
-    (out_dir / "config.json").write_text(summary_json(summary))
+    atomic_write_text(out_dir / "config.json", summary_json(made_by))
+    atomic_write_text(out_dir / "results.json", summary_json(results))
     write_history(history, out_dir, f"{model_kind} ({cfg.arch}, holdout={holdout_object})", best_epoch)
     log.info("%s: train accuracy %.3f, test accuracy %.3f -> %s", model_kind, train_acc, test_acc, ckpt)
     return TrainResult(

@@ -129,7 +129,8 @@ class PretrainResult:
 
 
 def pretrain(data: vpt.VPTData, cfg: PretrainConfig, out_dir: str | Path, progress: bool = True) -> PretrainResult:
-    """Pretrain a patch backbone on ``data``'s scenes (RGB-D) and write ``out_dir/model.pt`` and config.json."""
+    """Pretrain a patch backbone on ``data``'s scenes (RGB-D) and write ``out_dir/model.pt``,
+    ``config.json`` (what made it) and ``results.json`` (sizes and the pretext's errors)."""
     from tqdm.auto import tqdm
 
     t_start = time.perf_counter()
@@ -192,21 +193,25 @@ def pretrain(data: vpt.VPTData, cfg: PretrainConfig, out_dir: str | Path, progre
         "seed": cfg.seed,
     }
     torch.save({**meta, "state_dict": {k: v.cpu() for k, v in model.state_dict().items()}}, result.checkpoint)
-    summary = {
+    made_by = {
         **meta,
+        "bayesgrasp_version": __version__,
+        "torch_version": torch.__version__,
+        "dataset": {"schema_version": data.schema_version, "seed": data.seed, "n_scenes": data.n_scenes},
+    }
+    results = {
         "n_train": int(len(x_tr)),
         "n_validation": int(len(x_va)),
         "train_rmse_mm": result.train_rmse_mm,
         "validation_rmse_mm": result.validation_rmse_mm,
         "constant_rmse_mm": result.constant_rmse_mm,
         "seconds": result.seconds,
-        "bayesgrasp_version": __version__,
-        "torch_version": torch.__version__,
-        "dataset": {"schema_version": data.schema_version, "seed": data.seed, "n_scenes": data.n_scenes},
     }
     from bayesgrasp.core.outputs import atomic_write_text, strict_json
 
-    atomic_write_text(out_dir / "config.json", strict_json(summary, indent=2))
+    # config.json: what made the checkpoint; results.json: what it gave (as bayesgrasp train)
+    atomic_write_text(out_dir / "config.json", strict_json(made_by, indent=2))
+    atomic_write_text(out_dir / "results.json", strict_json(results, indent=2))
     return result
 
 

@@ -7,7 +7,8 @@ for all of it. Each part lives in a module named for what it holds, re-exported 
 - ``learning.metrics``: ``classification_figures`` (accuracy, balanced accuracy, ROC AUC, loss,
   majority baseline) and ``roc_auc`` (``bayesgrasp.core.roc``);
 - ``learning.fitting``: ``fit`` on given datasets with ``EarlyStopping``, ``train`` on a VPT
-  dataset with its outputs (``model.pt``, ``config.json``, ``history.csv`` / ``.png``),
+  dataset with its outputs (``model.pt``, ``config.json``, ``results.json``,
+  ``history.csv`` / ``.png``),
   ``materialise``, ``predict``, ``class_weights``, ``recalibrate_batch_norm``;
 - ``learning.checkpoints``: ``read_checkpoint``, ``load_checkpoint``, ``init_from_state``, the
   checkpoint format and the strict-JSON summaries (``no_nan``, ``summary_json``);
