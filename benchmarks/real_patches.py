@@ -59,6 +59,7 @@ import math
 from pathlib import Path
 
 from bayesgrasp.core.errors import InputError
+from bayesgrasp.core.formatting import num, pct
 from bayesgrasp.core.options import Parser, run_guarded
 from bayesgrasp.core.outputs import check_dir, staged_dir
 
@@ -169,11 +170,7 @@ def _row(name: str, f, n_train: int, paper: float | None, extra: dict | None = N
 
 
 def _pct(x) -> str:
-    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:.0f} %"
-
-
-def _num(x) -> str:
-    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.2f}"
+    return pct(x, suffix=" %")
 
 
 def format_table(rows: list[dict], title: str) -> list[str]:
@@ -188,8 +185,8 @@ def format_table(rows: list[dict], title: str) -> list[str]:
     for r in rows:
         lines.append(
             f"| {r['split']} | {r['n_train']} / {r['n_test']} | {_pct(r['test_positive_share'])} | "
-            f"{_pct(r['train_accuracy'])} | {_pct(r['test_accuracy'])} | {_num(r['balanced_accuracy'])} | "
-            f"{_num(r['auc'])} | {_pct(r['majority_accuracy'])} | {_pct(r['paper_accuracy'])} |"
+            f"{_pct(r['train_accuracy'])} | {_pct(r['test_accuracy'])} | {num(r['balanced_accuracy'])} | "
+            f"{num(r['auc'])} | {_pct(r['majority_accuracy'])} | {_pct(r['paper_accuracy'])} |"
         )
     return lines
 
@@ -446,15 +443,15 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
             "| trained on | evaluated on | patches | accuracy | balanced acc. | AUC | majority |",
             "|---|---|---|---|---|---|---|",
             f"| simulated | simulated test split | {sf.test['n']} | {_pct(sf.test['accuracy'])} | "
-            f"{_num(sf.test['balanced_accuracy'])} | {_num(sf.test['auc'])} | {_pct(sf.test['majority_accuracy'])} |",
+            f"{num(sf.test['balanced_accuracy'])} | {num(sf.test['auc'])} | {_pct(sf.test['majority_accuracy'])} |",
             f"| simulated | real (both published lists) | {sim_on_real['n']} | {_pct(sim_on_real['accuracy'])} | "
-            f"{_num(sim_on_real['balanced_accuracy'])} | {_num(sim_on_real['auc'])} | "
+            f"{num(sim_on_real['balanced_accuracy'])} | {num(sim_on_real['auc'])} | "
             f"{_pct(sim_on_real['majority_accuracy'])} |",
         ]
         if r2s is not None:
             md.append(
                 f"| real (known split) | simulated test split | {r2s['n']} | {_pct(r2s['accuracy'])} | "
-                f"{_num(r2s['balanced_accuracy'])} | {_num(r2s['auc'])} | {_pct(r2s['majority_accuracy'])} |"
+                f"{num(r2s['balanced_accuracy'])} | {num(r2s['auc'])} | {_pct(r2s['majority_accuracy'])} |"
             )
         md += ["", "side by side: sim_vs_real_patches.png"]
     doc["table_markdown"] = "\n".join(md)

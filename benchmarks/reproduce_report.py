@@ -18,7 +18,7 @@ from pathlib import Path
 
 from bayesgrasp.benchmarks.table1 import Table1Result
 from bayesgrasp.core.constants import CLASS_NAMES
-from bayesgrasp.core.formatting import pct
+from bayesgrasp.core.formatting import num, pct
 from bayesgrasp.core.version import package_version
 
 CEILING_SETS = ("known", "novel")
@@ -26,10 +26,6 @@ CEILING_SETS = ("known", "novel")
 
 def _pc(x) -> str:
     return pct(x, suffix=" %")
-
-
-def _num(x) -> str:
-    return "-" if x is None or not isinstance(x, (int, float)) or x != x else f"{x:.2f}"
 
 
 def _load(path: Path):
@@ -228,18 +224,18 @@ def accuracy_lines(evals: dict[str, EvalSummary], folders: dict[str, Path], out:
         "| split | accuracy | balanced | AUC | majority | samples | paper accuracy |",
         "|---|---|---|---|---|---|---|",
         f"| known objects, train | {_pc(rep.train_accuracy)} | | | | {rep.n_train} | {_pc(known.get('train'))} |",
-        f"| known objects, test | {_pc(rep.test_accuracy)} | {_num(t.get('balanced_accuracy'))} | "
-        f"{_num(t.get('auc'))} | {_pc(t.get('majority_accuracy'))} | {rep.n_test} | {_pc(known.get('test'))} |",
+        f"| known objects, test | {_pc(rep.test_accuracy)} | {num(t.get('balanced_accuracy'))} | "
+        f"{num(t.get('auc'))} | {_pc(t.get('majority_accuracy'))} | {rep.n_test} | {_pc(known.get('test'))} |",
     ]
     for h in rep.holdout:
         lines.append(
-            f"| held out: {h.object_name} | {_pc(h.test_accuracy)} | {_num(h.balanced_accuracy)} | "
-            f"{_num(h.auc)} | {_pc(h.majority_accuracy)} | {h.n_test} | {_pc(loo.get(h.object_name))} |"
+            f"| held out: {h.object_name} | {_pc(h.test_accuracy)} | {num(h.balanced_accuracy)} | "
+            f"{num(h.auc)} | {_pc(h.majority_accuracy)} | {h.n_test} | {_pc(loo.get(h.object_name))} |"
         )
     if rep.holdout:
         lines.append(
-            f"| **leave-one-out mean** | {_pc(rep.holdout_mean)} | {_num(rep.holdout_balanced_mean)} | "
-            f"{_num(rep.holdout_auc_mean)} | {_pc(rep.holdout_majority_mean)} | | {_pc(rep.paper_holdout_mean)} |"
+            f"| **leave-one-out mean** | {_pc(rep.holdout_mean)} | {num(rep.holdout_balanced_mean)} | "
+            f"{num(rep.holdout_auc_mean)} | {_pc(rep.holdout_majority_mean)} | | {_pc(rep.paper_holdout_mean)} |"
         )
     lines.append("")
     for m in ("vision", "gre"):
@@ -247,7 +243,7 @@ def accuracy_lines(evals: dict[str, EvalSummary], folders: dict[str, Path], out:
         tt = r.test or {}
         lines.append(
             f"{m}: known-split train {_pc(r.train_accuracy)}, test {_pc(r.test_accuracy)} "
-            f"(balanced {_num(tt.get('balanced_accuracy'))}, AUC {_num(tt.get('auc'))}, majority "
+            f"(balanced {num(tt.get('balanced_accuracy'))}, AUC {num(tt.get('auc'))}, majority "
             f"{_pc(tt.get('majority_accuracy'))}; the paper gives none)."
         )
     lines.append("")

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from bayesgrasp.core.formatting import pct
+from bayesgrasp.core.formatting import num, pct
 from bayesgrasp.core.outputs import json_safe, strict_json
 from bayesgrasp.core.stats import Z_80, Z_975, mcnemar_exact
 
@@ -18,6 +18,12 @@ def test_pct_formats_and_says_missing():
     assert pct(0.05, 1, width=5) == "  5.0" and pct(np.float32(0.25)) == "25"
     for missing in (None, float("nan"), float("inf"), "n/a"):
         assert pct(missing) == "-" and pct(missing, missing="  n/a") == "  n/a"
+
+
+def test_num_formats_and_says_missing():
+    assert num(0.8967) == "0.90" and num(np.float64(2), 1) == "2.0" and num(3) == "3.00"
+    for missing in (None, float("nan"), float("-inf"), "n/a"):
+        assert num(missing) == "-" and num(missing, missing="   -") == "   -"
 
 
 def test_strict_json_writes_null_for_nan_and_plain_numbers_for_numpy():

@@ -1,4 +1,5 @@
-"""Numbers as text: the one percentage formatter of the reports and command outputs (issue 26)."""
+"""Numbers as text: the one percentage formatter and the one plain-number formatter of the reports
+and command outputs (issue 26)."""
 
 from __future__ import annotations
 
@@ -16,3 +17,15 @@ def pct(x: object, digits: int = 0, *, suffix: str = "", width: int = 0, missing
     if not math.isfinite(v):
         return missing
     return f"{100 * v:{width}.{digits}f}{suffix}"
+
+
+def num(x: object, digits: int = 2, *, missing: str = "-") -> str:
+    """``x`` with ``digits`` decimals (``num(0.8967)`` is ``"0.90"``); ``missing`` for None, NaN,
+    an infinity or anything that is not a number."""
+    try:
+        v = float(x)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return missing
+    if not math.isfinite(v):
+        return missing
+    return f"{v:.{digits}f}"

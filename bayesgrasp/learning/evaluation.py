@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from bayesgrasp.core.errors import UnknownNameError
+from bayesgrasp.core.formatting import num, pct
 from bayesgrasp.core.paper import paper_holdout_accuracy, paper_known_accuracy
 from bayesgrasp.learning import networks, vpt
 from bayesgrasp.learning.checkpoints import summary_json
@@ -45,11 +46,11 @@ class HoldoutAccuracy:
 
 
 def _pct(x) -> str:
-    return "   -" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{100 * x:3.0f}%"
+    return pct(x, width=3, suffix="%", missing="   -")
 
 
 def _num(x) -> str:
-    return "   -" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.2f}"
+    return num(x, missing="   -")
 
 
 def _nanmean(values) -> float | None:
