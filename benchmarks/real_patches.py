@@ -75,7 +75,9 @@ VALIDATION_FRACTION = 0.15
 class RealPatchesConfig:
     """What the benchmark ran: the folder, the network kind and architecture, the splits, the
     simulated dataset (None: no sim-to-real), the seed of every split and training, the epoch cap
-    (None: the quick preset's 60), torch threads and an ImageNet weights file."""
+    (None: the quick preset's 60), torch threads, an ImageNet weights file, and ``ensemble``: on
+    the known split, how many networks (training seeds ``seed``, ``seed + 1``, ...; the same
+    split and validation grasps) answer together by their mean class probabilities (1: one)."""
 
     vpt_dir: str
     model: str = "scg"
@@ -88,6 +90,7 @@ class RealPatchesConfig:
     weights_path: str | None = None
     input_px: int | None = None
     class_weighting: bool = True
+    ensemble: int = 1
 
     def __post_init__(self) -> None:
         if self.model not in MODELS:
@@ -103,6 +106,8 @@ class RealPatchesConfig:
             raise InputError(f"--epochs must be in 1..10000, got {self.epochs}")
         if self.input_px is not None and not (32 <= self.input_px <= 224):
             raise InputError(f"--input-px must be in 32..224, got {self.input_px}")
+        if not isinstance(self.ensemble, int) or not (1 <= self.ensemble <= 20):
+            raise InputError(f"--ensemble must be an integer in 1..20, got {self.ensemble!r}")
 
     def train_config(self, patch_px: int | None = None):
         """The ``TrainConfig`` of every training: the quick preset's schedule with ``arch``'s network."""
@@ -148,6 +153,55 @@ def _fit_real(folder, train_entries, test_entries, cfg, kind: str, desc: str, rn
     if len(tr) == 0 or len(te) == 0:
         raise InputError(f"split {desc}: {len(tr)} training and {len(te)} test patches present; both must be > 0")
     return fit(tr, va, te, kind, cfg, progress=True, desc=desc), tr, va, te
+
+
+def _ensemble(folder, train_entries, test_entries, cfg, kind: str, first, tr, te, config, seeded) -> dict:
+    """The known split answered by ``config.ensemble`` networks: ``first`` (training seed
+    ``cfg.seed``) and one more per seed ``cfg.seed + k``, each fitted on the same training and
+    validation grasps; their mean class probabilities give the answer. Returns the members'
+    figures and, under ``ensemble_figures``, the ensemble's (train and test accuracy, balanced
+    accuracy, AUC, majority baseline) in the row's keys."""
+    import torch
+
+    from bayesgrasp.learning.fitting import materialise, predict
+    from bayesgrasp.learning.metrics import classification_figures
+
+    fits = [first]
+    for k in range(1, config.ensemble):
+        member = dataclasses.replace(cfg, seed=cfg.seed + k)
+        f, _, _, _ = _fit_real(
+            folder, train_entries, test_entries, member, kind, f"known split, member {k + 1}", seeded("known")
+        )
+        fits.append(f)
+
+    def answer(ds) -> dict:
+        x, y = materialise(ds)
+        probs = [torch.softmax(predict(f.model, x), 1) for f in fits]
+        mean = torch.log(torch.stack(probs).mean(0).clamp_min(1e-12))  # log-probabilities: softmax gives the mean back
+        return classification_figures(y.numpy(), mean, first.majority_class)
+
+    train_fig, test_fig = answer(tr), answer(te)
+    return {
+        "ensemble": config.ensemble,
+        "ensemble_members": [
+            {
+                "seed": cfg.seed + k,
+                "test_accuracy": f.test["accuracy"],
+                "balanced_accuracy": f.test["balanced_accuracy"],
+                "auc": f.test["auc"],
+                "epochs_run": len(f.history),
+                "best_epoch": f.best_epoch,
+            }
+            for k, f in enumerate(fits)
+        ],
+        "ensemble_figures": {
+            "train_accuracy": train_fig["accuracy"],
+            "test_accuracy": test_fig["accuracy"],
+            "balanced_accuracy": test_fig["balanced_accuracy"],
+            "auc": test_fig["auc"],
+            "majority_accuracy": test_fig["majority_accuracy"],
+        },
+    }
 
 
 def _row(name: str, f, n_train: int, paper: float | None, extra: dict | None = None) -> dict:
@@ -310,15 +364,14 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
         )
         known_fit = f
         straddle = straddling_grasps(train_list.present, test_list.present)
-        rows.append(
-            _row(
-                "known (published lists)",
-                f,
-                len(tr),
-                paper_known["test"] if is_scg else None,
-                {"straddling_grasps": straddle, "paper_train_accuracy": paper_known["train"] if is_scg else None},
-            )
-        )
+        extra = {"straddling_grasps": straddle, "paper_train_accuracy": paper_known["train"] if is_scg else None}
+        if config.ensemble > 1:
+            extra.update(_ensemble(folder, train_list.entries, test_list.entries, cfg, kind, f, tr, te, config, seeded))
+        row = _row("known (published lists)", f, len(tr), paper_known["test"] if is_scg else None, extra)
+        if config.ensemble > 1:  # the row's figures are the ensemble's; each member's are kept beside
+            row.update(row.pop("ensemble_figures"))
+            row["split"] = f"known (published lists), ensemble of {config.ensemble}"
+        rows.append(row)
         results["known"] = {**rows[-1], "n_validation": len(va), "weights_source": f.weights_source}
         write_history(list(f.history), out_tmp, f"{title}: known split", f.best_epoch)
         (out_tmp / "history.csv").rename(out_tmp / "curves_known.csv")
@@ -398,6 +451,14 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
         f"weights: {known_fit.weights_source if known_fit else '-'}; seed {config.seed}; missing patches per list: "
         + "; ".join(f"{s['list']} {s['listed'] - s['present']} of {s['listed']}" for s in lists),
     ]
+    if "ensemble_members" in results.get("known", {}):
+        md.append(
+            "known split's members alone (seed: test accuracy, AUC): "
+            + ", ".join(
+                f"{m['seed']}: {_pct(m['test_accuracy'])}, {num(m['auc'])}"
+                for m in results["known"]["ensemble_members"]
+            )
+        )
     if sim is not None:
         from bayesgrasp.learning.fitting import fit
         from bayesgrasp.learning.real_patches import RealPatchDataset
@@ -481,6 +542,14 @@ def main(argv: list[str] | None = None) -> int:
         "--input-px", type=int, help="network input side [px] (default: the arch's, 32 quick / 64 compact / 224 paper)"
     )
     p.add_argument(
+        "--ensemble",
+        type=int,
+        default=1,
+        metavar="K",
+        help="on the known split, K networks (training seeds S..S+K-1, the same split) answer by their mean class "
+        "probabilities; each member's figures are reported beside",
+    )
+    p.add_argument(
         "--unweighted",
         action="store_true",
         help="no class weighting of the loss (the quick preset weights by inverse class frequency; the paper does not)",
@@ -500,6 +569,7 @@ def main(argv: list[str] | None = None) -> int:
             weights_path=a.weights,
             input_px=a.input_px,
             class_weighting=not a.unweighted,
+            ensemble=a.ensemble,
         )
         if a.sim_data is not None and not Path(a.sim_data).is_file():
             raise InputError(f"--sim-data {a.sim_data}: file not found")

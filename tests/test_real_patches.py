@@ -175,9 +175,28 @@ def test_the_benchmark_trains_on_the_folder_and_both_ways_against_a_simulated_fi
     assert "leave-one-out mean" in (out / "results.md").read_text()
 
 
+def test_an_ensemble_answers_the_known_split_with_its_members_beside(folder, tmp_path):
+    common = ["--vpt-dir", str(folder), "--epochs", "4", "--splits", "known", "--threads", "1"]
+    assert main([*common, "--out", str(tmp_path / "one")]) == 0
+    assert main([*common, "--out", str(tmp_path / "three"), "--ensemble", "3"]) == 0
+    one = json.loads((tmp_path / "one" / "results.json").read_text())["splits"]["known"]
+    doc = json.loads((tmp_path / "three" / "results.json").read_text())
+    three = doc["splits"]["known"]
+    assert doc["config"]["ensemble"] == 3 and three["ensemble"] == 3
+    members = three["ensemble_members"]
+    assert [m["seed"] for m in members] == [0, 1, 2]
+    # the first member is the single network of the same seed and split, trained the same way
+    assert members[0]["test_accuracy"] == one["test_accuracy"] and members[0]["auc"] == one["auc"]
+    assert three["split"] == "known (published lists), ensemble of 3" and three["n_test"] == one["n_test"]
+    assert doc["known_test_accuracy"] == three["test_accuracy"]
+    text = (tmp_path / "three" / "results.md").read_text()
+    assert "ensemble of 3" in text and "members alone" in text
+
+
 @pytest.mark.parametrize(
     "args, message",
     [
+        (["--vpt-dir", "{vpt}", "--ensemble", "0"], "--ensemble must be an integer in 1..20, got 0"),
         (["--vpt-dir", "{missing}"], "not a folder"),
         (["--vpt-dir", "{vpt}", "--splits", "known,all"], "--splits must be a comma-separated subset"),
         (["--vpt-dir", "{vpt}", "--sim-data", "{missing}.h5"], "--sim-data"),
