@@ -179,24 +179,37 @@ def sample_authors_grasps(
     it (their 40 px window; PCA of the pixel coordinates, the second moments their
     ``theta_calculate`` uses). Their rule that redraws pixels within 50 px of the image border
     never applies to our objects near the image centre and is left out."""
+    us, vs = _object_pixels(mask, label)
+    out = np.empty((k, 3), dtype=np.float32)
+    for i in range(k):
+        out[i] = _authors_grasp(us, vs, rng, window_px, width_px, height_px)
+    out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])
+    return out
+
+
+def _object_pixels(mask: np.ndarray, label: int) -> tuple[np.ndarray, np.ndarray]:
+    """(u, v) pixel coordinates of ``mask == label``, each (N,); refused below 3 pixels."""
     vs, us = np.nonzero(mask == label)
     if len(us) < 3:
         raise InputError(f"object {label - 1} is not visible in the scene image ({len(us)} pixels)")
+    return us, vs
+
+
+def _authors_grasp(
+    us: np.ndarray, vs: np.ndarray, rng: np.random.Generator, window_px: float, width_px: int, height_px: int
+) -> tuple[float, float, float]:
+    """One grasp of the authors' draw over the object's pixels ``(us, vs)`` (one integer draw)."""
     half = window_px / 2.0
-    out = np.empty((k, 3), dtype=np.float32)
-    for i in range(k):
-        j = int(rng.integers(len(us)))
-        u, v = us[j], vs[j]
-        near = (np.abs(us - u) <= half) & (np.abs(vs - v) <= half)
-        pts = np.stack([us[near], vs[near]], axis=1).astype(np.float64)
-        if len(pts) >= 3:
-            _, vecs = np.linalg.eigh(np.cov((pts - pts.mean(axis=0)).T))
-            major = vecs[:, 1]
-        else:  # pragma: no cover - a window holds at least the pixel and its neighbours
-            major = np.array([1.0, 0.0])
-        out[i] = (min(u, width_px - 1), min(v, height_px - 1), angle_of(np.array([-major[1], major[0]])))
-    out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])
-    return out
+    j = int(rng.integers(len(us)))
+    u, v = us[j], vs[j]
+    near = (np.abs(us - u) <= half) & (np.abs(vs - v) <= half)
+    pts = np.stack([us[near], vs[near]], axis=1).astype(np.float64)
+    if len(pts) >= 3:
+        _, vecs = np.linalg.eigh(np.cov((pts - pts.mean(axis=0)).T))
+        major = vecs[:, 1]
+    else:  # pragma: no cover - a window holds at least the pixel and its neighbours
+        major = np.array([1.0, 0.0])
+    return (min(u, width_px - 1), min(v, height_px - 1), angle_of(np.array([-major[1], major[0]])))
 
 
 def sample_window_grasps(
@@ -212,6 +225,7 @@ def sample_window_grasps(
     origins = window_origins(mask.shape[1], mask.shape[0])[target_windows(mask, label - 1)]
     if not len(origins):
         raise InputError(f"object {label - 1} is not visible in the scene image")
+    us, vs = _object_pixels(mask, label)  # once per scene: the authors' draws share it
     out = np.empty((k, 3), dtype=np.float32)
     for i in range(k):
         if rng.random() < cfg.p_policy:
@@ -223,7 +237,7 @@ def sample_window_grasps(
                 (cand[2] + da) % 180.0,
             )
         else:
-            out[i] = sample_authors_grasps(mask, label, 1, rng, cfg.window_px, width_px, height_px)[0]
+            out[i] = _authors_grasp(us, vs, rng, cfg.window_px, width_px, height_px)
     out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])
     return out
 
