@@ -1,7 +1,7 @@
 """Our learning stack on the paper's real data: the authors' published VPT patches as a benchmark,
 and sim-to-real both ways.
 
-Why one module of about 530 lines (issue 26): one benchmark read top to bottom, its splits, its
+Why one module of about 600 lines (issue 26): one benchmark read top to bottom, its splits, its
 sim-to-real pass and its report; the reader and the fitting it runs live in their own modules
 (``learning.real_patches``, ``learning.fitting``).
 
