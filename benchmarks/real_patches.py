@@ -33,7 +33,10 @@ Splits (``--splits``):
 
 Each row: accuracy, balanced accuracy (mean recall of the two classes: 0.5 for a constant
 answer), ROC AUC of P(label 1), and the majority baseline (always the training set's majority
-class) beside the paper's accuracy.
+class) beside the paper's accuracy. ``--ensemble K``: the known split is answered by K networks
+(training seeds S..S+K-1 on the same split and validation grasps) through their mean class
+probabilities, each member's figures beside (``ensemble_members``); the single network's
+figures move by a few points with the training seed.
 
 Sim-to-real (``--sim-data X.h5``, one of our VPT files, e.g. ``bayesgrasp datagen --objects
 known --world paper ...``): a network of the same kind and architecture is trained on our data
