@@ -14,6 +14,12 @@ diagonal is the most a label can win).
 
     python -m bayesgrasp.benchmarks.worlds --worlds text,paper,harsh --preset quick --out results/worlds
 
+``--from WORLD=DIR`` (repeatable) takes that world's rows from a results folder made before by
+``bayesgrasp reproduce --world WORLD`` (on another machine of a cluster, say) instead of running it;
+the folder's ``reproduce_config.json`` must name the same world, preset and seed, and
+``worlds.json`` records the folder and its stage keys (which hash the code that made each stage),
+so a table assembled from several runs says where each row came from.
+
 The quick preset takes 15-35 minutes per world on 2 cores (the ``paper`` and ``harsh`` worlds
 simulate at 1 ms steps); ``--preset tiny`` checks the whole chain in a few minutes (its Table I
 has one attempt per object: its figures say nothing).
@@ -67,9 +73,46 @@ def world_rows(world: str, paired: list[dict]) -> list[dict]:
     return rows
 
 
-def markdown(rows: list[dict], preset: str, seed: int) -> str:
-    def pct(x: float) -> str:
-        return f"{100 * x:.0f}"
+def parse_from(items: list[str], worlds: tuple[str, ...]) -> dict[str, Path]:
+    """``{world: folder}`` of the ``--from WORLD=DIR`` items (each world among ``worlds``, once)."""
+    from bayesgrasp.core.errors import InputError
+
+    out: dict[str, Path] = {}
+    for item in items:
+        world, sep, folder = item.partition("=")
+        if not sep or not world or not folder:
+            raise InputError(f"--from must be WORLD=DIR, got {item!r}")
+        if world not in worlds:
+            raise InputError(f"--from {item}: world {world!r} is not among --worlds ({','.join(worlds)})")
+        if world in out:
+            raise InputError(f"--from names world {world!r} twice")
+        out[world] = Path(folder)
+    return out
+
+
+def read_world(world: str, folder: Path, preset_name: str, seed: int) -> tuple[list[dict], dict]:
+    """The rows of a results folder made before, and where they came from; refused unless its
+    ``reproduce_config.json`` names ``world``, ``preset_name`` and ``seed`` and its Table I is there."""
+    from bayesgrasp.core.errors import InputError
+
+    cfg_file, paired = folder / "reproduce_config.json", folder / "table1" / "table1_paired.json"
+    if not cfg_file.is_file() or not paired.is_file():
+        raise InputError(
+            f"--from {world}={folder}: not a finished reproduce folder (reproduce_config.json and table1/)"
+        )
+    cfg = json.loads(cfg_file.read_text())
+    made = (cfg["preset"]["world"], cfg["preset"]["name"], cfg["seed"])
+    if made != (world, preset_name, seed):
+        raise InputError(
+            f"--from {world}={folder}: made with world {made[0]!r}, preset {made[1]!r}, seed {made[2]}; "
+            f"this run is world {world!r}, preset {preset_name!r}, seed {seed}"
+        )
+    source = {"folder": str(folder), "stage_keys": cfg.get("stage_keys", {}), "version": cfg.get("bayesgrasp_version")}
+    return world_rows(world, json.loads(paired.read_text())), source
+
+
+def markdown(rows: list[dict], preset: str, seed: int, sources: dict[str, dict] | None = None) -> str:
+    from bayesgrasp.core.formatting import pct
 
     lines = [
         f"# Table I across worlds (preset `{preset}`, seed {seed})",
@@ -86,6 +129,9 @@ def markdown(rows: list[dict], preset: str, seed: int) -> str:
             f"| {r['world']} | {r['set']} | {r['n_pairs']} | {pct(r['headroom'])} % | {pct(r['rate_vision'])} | "
             f"{pct(r['rate_bayesian'])} | {100 * r['gain']:+.0f} | {r['p_value']:.3g} | {r['verdict']} |"
         )
+    for w, src in (sources or {}).items():
+        if src.get("folder"):
+            lines.append(f"\n{w}: read from {src['folder']} (table1 stage key {src['stage_keys'].get('table1', '-')})")
     return "\n".join(lines) + "\n"
 
 
@@ -124,17 +170,36 @@ def plot(rows: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
-def run_worlds(worlds: tuple[str, ...], preset_name: str, seed: int, out: Path, force: bool = False, log=print):
-    """Run the pipeline in each world into ``out/<world>``; return the rows (``world_rows``)."""
+def run_worlds(
+    worlds: tuple[str, ...],
+    preset_name: str,
+    seed: int,
+    out: Path,
+    force: bool = False,
+    log=print,
+    made_before: dict[str, Path] | None = None,
+) -> tuple[list[dict], dict[str, dict]]:
+    """Run the pipeline in each world into ``out/<world>``, or read it from ``made_before[world]``
+    (``read_world``); return the rows (``world_rows``) and per world where they came from."""
     from bayesgrasp.benchmarks.reproduce import Pipeline, preset
 
     base = preset(preset_name)
-    rows = []
+    made_before = made_before or {}
+    for w, folder in made_before.items():  # every folder checked before any world runs
+        read_world(w, folder, preset_name, seed)
+    rows, sources = [], {}
     for w in worlds:
+        if w in made_before:
+            log(f"worlds: {w} read from {made_before[w]}")
+            got, sources[w] = read_world(w, made_before[w], preset_name, seed)
+            rows += got
+            continue
         log(f"worlds: {w} ({preset_name} preset) into {out / w}")
         Pipeline(out / w, dataclasses.replace(base, world=w), seed, force, log=log).run()
         rows += world_rows(w, json.loads((out / w / "table1" / "table1_paired.json").read_text()))
-    return rows
+        keys = json.loads((out / w / "reproduce_config.json").read_text()).get("stage_keys", {})
+        sources[w] = {"folder": None, "stage_keys": keys}
+    return rows, sources
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -154,6 +219,15 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=0, metavar="S", help="master seed, >= 0 (default: 0)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (one subfolder per world)")
     p.add_argument("--force", action="store_true", help="rerun every stage, even when its inputs are unchanged")
+    p.add_argument(
+        "--from",
+        dest="made_before",
+        action="append",
+        default=[],
+        metavar="WORLD=DIR",
+        help="take WORLD's rows from a finished 'bayesgrasp reproduce --world WORLD' folder instead of running it "
+        "(repeatable; same preset and seed)",
+    )
     args = p.parse_args(argv)
 
     def body() -> int:
@@ -164,19 +238,23 @@ def main(argv: list[str] | None = None) -> int:
         worlds = parse_worlds(args.worlds)
         preset(args.preset)
         check_count("--seed", args.seed, 0, 2**63 - 1)
+        made_before = parse_from(args.made_before, worlds)
+        for w, folder in made_before.items():  # refused before the output folder is made
+            read_world(w, folder, args.preset, args.seed)
         with OutputFolders() as folders:
             out = check_dir(args.out, "--out", folders)
-            rows = run_worlds(worlds, args.preset, args.seed, out, args.force)
+            rows, sources = run_worlds(worlds, args.preset, args.seed, out, args.force, made_before=made_before)
             doc = {
                 "preset": args.preset,
                 "seed": args.seed,
                 "worlds": {w: get_world(w).to_dict() for w in worlds},
+                "sources": sources,
                 "rows": rows,
                 "package_versions": package_versions(),
             }
             plot(rows, out / "worlds.png")
             atomic_write_text(out / "worlds.json", json.dumps(doc, indent=1) + "\n")
-            text = markdown(rows, args.preset, args.seed)
+            text = markdown(rows, args.preset, args.seed, sources)
             atomic_write_text(out / "worlds.md", text + "\n![gain against headroom](worlds.png)\n")
         print(text)
         return 0

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pytest
 
+import bayesgrasp
 from bayesgrasp.cli import main
 
 REPO = Path(__file__).resolve().parents[1]
@@ -175,6 +176,38 @@ def test_worlds_benchmark_collects_each_worlds_run(tiny_run, tmp_path, capsys):
     assert [r["gain"] for r in doc["rows"]] == [t["rate_policy"] - t["rate_against"] for t in want]
     assert doc["worlds"]["paper"]["cell"]["physics"]["timestep_s"] == 0.001
     assert (tmp_path / "worlds.png").stat().st_size > 0 and "| paper | known |" in (tmp_path / "worlds.md").read_text()
+
+
+def test_worlds_benchmark_takes_a_world_from_a_folder_made_before(tiny_run, tmp_path, capsys):
+    """``--from paper=DIR``: the rows are DIR's paired tests, nothing runs, the folder and its
+    stage keys are recorded; a folder of another world, preset or seed is refused, nothing written."""
+    from bayesgrasp.benchmarks import worlds
+
+    out = tmp_path / "w"
+    assert worlds.main(["--worlds", "paper", "--preset", "tiny", "--out", str(out), "--from", f"paper={tiny_run}"]) == 0
+    said = capsys.readouterr().out
+    assert "reused" not in said and not (out / "paper").exists()  # read, not run
+    doc = json.loads((out / "worlds.json").read_text())
+    paired = json.loads((tiny_run / "table1" / "table1_paired.json").read_text())
+    want = [t for t in paired if (t["policy"], t["against"]) == ("bayesian", "vision_based")]
+    assert [(r["set"], r["n_pairs"], r["headroom"]) for r in doc["rows"]] == [
+        (t["set_name"], t["n_pairs"], t["headroom"]) for t in want
+    ]
+    keys = json.loads((tiny_run / "reproduce_config.json").read_text())["stage_keys"]
+    assert doc["sources"]["paper"] == {"folder": str(tiny_run), "stage_keys": keys, "version": bayesgrasp.__version__}
+    assert f"paper: read from {tiny_run}" in (out / "worlds.md").read_text()
+    for argv, message in (
+        (["--worlds", "text", "--preset", "tiny", "--from", f"text={tiny_run}"], "made with world 'paper'"),
+        (["--worlds", "paper", "--preset", "quick", "--from", f"paper={tiny_run}"], "preset 'tiny'"),
+        (["--worlds", "paper", "--preset", "tiny", "--seed", "1", "--from", f"paper={tiny_run}"], "seed 0"),
+        (["--worlds", "paper", "--preset", "tiny", "--from", f"harsh={tiny_run}"], "not among --worlds"),
+        (["--worlds", "paper", "--preset", "tiny", "--from", str(tiny_run)], "--from must be WORLD=DIR"),
+        (["--worlds", "paper", "--preset", "tiny", "--from", f"paper={tmp_path}"], "not a finished reproduce folder"),
+    ):
+        assert worlds.main([*argv, "--out", str(tmp_path / "bad")]) == 2, argv
+        err = capsys.readouterr().err.strip()
+        assert message in err and len(err.splitlines()) == 1, (argv, err)
+    assert not (tmp_path / "bad").exists()
 
 
 def test_worlds_benchmark_refuses_a_bad_world_list(tmp_path, capsys):
