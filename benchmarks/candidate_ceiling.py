@@ -80,7 +80,12 @@ class CeilingConfig:
     set_name: str = option("known", "object set", flag="--set", choices=("known", "novel"))
     select: str = option("random", "the GRE window choice among the target's positive windows", metavar="MODE")
     seed: int = option(0, "master seed, >= 0", metavar="S")
-    world: str = option("text", "the simulated world (sim/worlds.py: text, paper, harsh)", metavar="NAME")
+    world: str = option(
+        "text",
+        "the simulated world (sim/worlds.py: text, paper, harsh); on the command line the networks' world when "
+        "not given",
+        metavar="NAME",
+    )
 
     def __post_init__(self) -> None:
         from bayesgrasp.policy import SELECT_MODES
@@ -371,6 +376,10 @@ def main(argv: list[str] | None = None) -> int:
         from bayesgrasp.core.outputs import OutputFolders, atomic_write_text, check_dir
 
         cfg = opts.build(a)
+        if not a.bank:  # simulated where the networks learned, unless --world says otherwise (issue 21)
+            from bayesgrasp.learning.checkpoints import in_models_world
+
+            cfg = in_models_world(cfg, a.models, opts.given(a).get("world"), PROG)
         with OutputFolders() as folders:  # made before the work, removed again if it fails
             out = check_dir(Path(a.out), "--out", folders)
             if a.bank:

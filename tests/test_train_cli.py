@@ -361,8 +361,9 @@ def test_checkpoints_record_the_world_and_table1_runs_in_it(trained, data_file, 
 
     import torch
 
-    from bayesgrasp.cli.table1 import _with_models_world, models_world
+    from bayesgrasp.cli.table1 import _with_models_world
     from bayesgrasp.core.errors import InputError
+    from bayesgrasp.learning.checkpoints import in_models_world, models_world
     from bayesgrasp.learning.training import read_checkpoint
 
     for kind in ("gre", "scg", "vision"):
@@ -381,7 +382,17 @@ def test_checkpoints_record_the_world_and_table1_runs_in_it(trained, data_file, 
     args = argparse.Namespace(models=str(models), cfg_table1config_world="text")
     assert _with_models_world(Table1Config(world="text"), args).world == "text"
     assert "world text as asked; the networks were trained in paper" in capsys.readouterr().err
+    # the candidate ceiling simulates where its networks learned too
+    from bayesgrasp.benchmarks import candidate_ceiling
+
+    said = []
+    assert in_models_world(candidate_ceiling.CeilingConfig(), models, None, "ceiling", said.append).world == "paper"
+    assert said == ["ceiling: world paper (the networks were trained in it)"]
     ckpt = torch.load(models / "scg" / "model.pt", weights_only=False)
     torch.save({**ckpt, "world": "harsh"}, models / "scg" / "model.pt")
     with pytest.raises(InputError, match="trained in different worlds"):
         models_world(models)
+    # candidate_ceiling's command asks before it simulates anything: refused, nothing written
+    out = tmp_path / "ceiling"
+    assert candidate_ceiling.main(["--models", str(models), "--out", str(out), "--scenes", "1", "--no-progress"]) == 2
+    assert "trained in different worlds" in capsys.readouterr().err and not out.exists()

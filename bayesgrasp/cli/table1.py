@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 from bayesgrasp.core.errors import InputError
@@ -92,41 +91,14 @@ def load_novel_meshes(folder: str | Path) -> list:
     return objs
 
 
-def models_world(models: str | Path) -> str | None:
-    """The world the checkpoints of ``models`` (gre/, scg/, vision/) were trained in (``text`` for
-    checkpoints older than issue 21; None when there is none); InputError when they disagree."""
-    from bayesgrasp.learning.training import read_checkpoint
-
-    worlds = {}
-    for kind in ("gre", "scg", "vision"):
-        path = Path(models) / kind / "model.pt"
-        if path.is_file():
-            worlds[kind] = str(read_checkpoint(path).get("world", "text"))
-    if len(set(worlds.values())) > 1:
-        raise InputError(
-            f"--models {models}: the networks were trained in different worlds "
-            f"({', '.join(f'{k} {w}' for k, w in worlds.items())}); train them on one world's dataset"
-        )
-    return next(iter(worlds.values()), None)
-
-
 def _with_models_world(cfg, args: argparse.Namespace):
     """A run with trained networks is simulated in the world they were trained in unless
-    ``--world`` says otherwise; the line on stderr says which."""
-    import dataclasses
-
+    ``--world`` says otherwise; the line on stderr says which (``learning.checkpoints``)."""
     if not args.models:
         return cfg
-    trained = models_world(args.models)
-    if trained is None:
-        return cfg
-    given = _options().given(args).get("world")
-    if given is None:
-        print(f"table1: world {trained} (the networks were trained in it)", file=sys.stderr)
-        return dataclasses.replace(cfg, world=trained)
-    if given != trained:
-        print(f"table1: world {given} as asked; the networks were trained in {trained}", file=sys.stderr)
-    return cfg
+    from bayesgrasp.learning.checkpoints import in_models_world
+
+    return in_models_world(cfg, args.models, _options().given(args).get("world"), "table1")
 
 
 def run(args: argparse.Namespace) -> int:

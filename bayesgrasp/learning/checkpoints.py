@@ -125,3 +125,39 @@ def load_checkpoint(path: str | Path, device: str = "cpu", kinds: tuple[str, ...
     )
     model.load_state_dict(ckpt["state_dict"])
     return model.to(device).eval()
+
+
+def models_world(models: str | Path) -> str | None:
+    """The world the checkpoints of ``models`` (gre/, scg/, vision/) were trained in (``text`` for
+    checkpoints older than issue 21; None when there is none); InputError when they disagree."""
+    worlds = {}
+    for kind in ("gre", "scg", "vision"):
+        path = Path(models) / kind / "model.pt"
+        if path.is_file():
+            worlds[kind] = str(read_checkpoint(path).get("world", "text"))
+    if len(set(worlds.values())) > 1:
+        raise InputError(
+            f"--models {models}: the networks were trained in different worlds "
+            f"({', '.join(f'{k} {w}' for k, w in worlds.items())}); train them on one world's dataset"
+        )
+    return next(iter(worlds.values()), None)
+
+
+def in_models_world(cfg, models: str | Path | None, given_world: str | None, prog: str, log=None):
+    """``cfg`` (a frozen config with a ``world`` field) in the world the networks of ``models``
+    were trained in, unless ``given_world`` (the user's ``--world``) says otherwise: a run with
+    trained networks is simulated where they learned (issue 21). One line on ``log`` (default:
+    stderr) says which world and why."""
+    import dataclasses
+    import sys
+
+    say = log or (lambda line: print(line, file=sys.stderr))
+    trained = models_world(models) if models else None
+    if trained is None:
+        return cfg
+    if given_world is None:
+        say(f"{prog}: world {trained} (the networks were trained in it)")
+        return dataclasses.replace(cfg, world=trained)
+    if given_world != trained:
+        say(f"{prog}: world {given_world} as asked; the networks were trained in {trained}")
+    return cfg
