@@ -294,9 +294,11 @@ def in_window_auc(pooled: dict, models: Path | str) -> dict:
         y = [np.asarray(x, dtype=bool) for x in pooled[label]]
         per = [roc_auc(b, a) for a, b in zip(p, y) if 0 < b.sum() < len(b)]
         test = None
-        results_file = Path(models) / net / "results.json"
-        if results_file.is_file():
-            test = json.loads(results_file.read_text()).get("test", {}).get("auc")
+        for name in ("results.json", "config.json"):  # trainings before issue 26 kept the figures in config.json
+            figures = Path(models) / net / name
+            if figures.is_file() and "test" in (doc := json.loads(figures.read_text())):
+                test = doc["test"].get("auc")
+                break
         pooled_auc = roc_auc(np.concatenate(y), np.concatenate(p)) if y else float("nan")
         out[key] = {
             "pooled": pooled_auc if np.isfinite(pooled_auc) else None,

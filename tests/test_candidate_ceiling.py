@@ -91,6 +91,14 @@ def test_in_window_auc_pools_the_candidates_beside_the_test_split(ran, tmp_path)
     assert r["scg_stable"]["pooled"] == 1.0 and r["vision_held"]["pooled"] == 0.0
     assert r["scg_stable"]["window_mean"] == 1.0 and r["scg_stable"]["windows_with_both"] == 1
     assert r["scg_stable"]["test_split"] is None  # no checkpoints in tmp_path
+    # a training from before issue 26 kept its figures in config.json: read there when no results.json
+    (tmp_path / "scg").mkdir()
+    (tmp_path / "scg" / "config.json").write_text(json.dumps({"config": {}, "test": {"auc": 0.75}}))
+    (tmp_path / "vision").mkdir()
+    (tmp_path / "vision" / "config.json").write_text(json.dumps({"config": {}}))  # today's: no figures
+    (tmp_path / "vision" / "results.json").write_text(json.dumps({"test": {"auc": 0.5}}))
+    r = in_window_auc(pooled, tmp_path)
+    assert r["scg_stable"]["test_split"] == 0.75 and r["vision_held"]["test_split"] == 0.5
     assert "ROC AUC of SCG P(stable)" in "\n".join(format_lines(doc))
 
 
