@@ -45,7 +45,7 @@ from bayesgrasp.core.version import package_version
 @dataclass(frozen=True)
 class Preset:
     """Sizes of every stage. ``quick`` was sized for 15 minutes on 2 CPU cores (at 2 ms steps; the
-    ``paper`` world's 1 ms steps take it to an estimated 25-30 minutes, README); ``paper`` is the paper's.
+    ``paper`` world's 1 ms steps take it to 18 minutes, measured alone, README); ``paper`` is the paper's.
 
     ``train_base``: the ``learning.training.TrainConfig`` the three networks' trainings start from:
     ``"quick"``, ``TrainConfig.quick`` (the plain CNN at 32 px, early stopping on a validation

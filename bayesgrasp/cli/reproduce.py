@@ -19,7 +19,7 @@ Presets (the README gives the measured time of each):
          convergence (early stopping on a validation split, 20-60 epochs), Table I with 30
          targeted attempts per object and policy and a paired test of Bayesian Grasp
          against the vision baseline: sized for 15 minutes on 2 CPU cores at 2 ms
-         steps; the paper world's 1 ms steps take it to an estimated 25-30 (README)
+         steps; the paper world's 1 ms steps take it to 18 minutes (README)
   tiny   a smoke test of every stage and output (6 grasps per object, 1 epoch, 1 attempt)
   paper  the paper's sizes (300 grasps per object, VGG-16/ResNet-50, 165 epochs, 50
          attempts per object); it needs a GPU for the training to finish in a day
