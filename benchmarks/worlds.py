@@ -177,21 +177,20 @@ def run_worlds(
     out: Path,
     force: bool = False,
     log=print,
-    made_before: dict[str, Path] | None = None,
+    made_before: dict[str, tuple[list[dict], dict]] | None = None,
 ) -> tuple[list[dict], dict[str, dict]]:
-    """Run the pipeline in each world into ``out/<world>``, or read it from ``made_before[world]``
-    (``read_world``); return the rows (``world_rows``) and per world where they came from."""
+    """Run the pipeline in each world into ``out/<world>``, or take its rows from
+    ``made_before[world]`` (``read_world``'s rows and source of a folder made before); return the
+    rows (``world_rows``) and per world where they came from."""
     from bayesgrasp.benchmarks.reproduce import Pipeline, preset
 
     base = preset(preset_name)
     made_before = made_before or {}
-    for w, folder in made_before.items():  # every folder checked before any world runs
-        read_world(w, folder, preset_name, seed)
     rows, sources = [], {}
     for w in worlds:
         if w in made_before:
-            log(f"worlds: {w} read from {made_before[w]}")
-            got, sources[w] = read_world(w, made_before[w], preset_name, seed)
+            got, sources[w] = made_before[w]
+            log(f"worlds: {w} read from {sources[w]['folder']}")
             rows += got
             continue
         log(f"worlds: {w} ({preset_name} preset) into {out / w}")
@@ -238,9 +237,10 @@ def main(argv: list[str] | None = None) -> int:
         worlds = parse_worlds(args.worlds)
         preset(args.preset)
         check_count("--seed", args.seed, 0, 2**63 - 1)
-        made_before = parse_from(args.made_before, worlds)
-        for w, folder in made_before.items():  # refused before the output folder is made
-            read_world(w, folder, args.preset, args.seed)
+        made_before = {  # each folder read once, refused before the output folder is made
+            w: read_world(w, folder, args.preset, args.seed)
+            for w, folder in parse_from(args.made_before, worlds).items()
+        }
         with OutputFolders() as folders:
             out = check_dir(args.out, "--out", folders)
             rows, sources = run_worlds(worlds, args.preset, args.seed, out, args.force, made_before=made_before)
