@@ -158,24 +158,21 @@ def _fit_real(folder, train_entries, test_entries, cfg, kind: str, desc: str, rn
     return fit(tr, va, te, kind, cfg, progress=True, desc=desc), tr, va, te
 
 
-def _ensemble(folder, train_entries, test_entries, cfg, kind: str, first, tr, te, config, seeded) -> dict:
+def _ensemble(cfg, kind: str, first, tr, va, te, config) -> dict:
     """The known split answered by ``config.ensemble`` networks: ``first`` (training seed
-    ``cfg.seed``) and one more per seed ``cfg.seed + k``, each fitted on the same training and
-    validation grasps; their mean class probabilities give the answer. Returns the members'
-    figures and, under ``ensemble_figures``, the ensemble's (train and test accuracy, balanced
-    accuracy, AUC, majority baseline) in the row's keys."""
+    ``cfg.seed``) and one more per seed ``cfg.seed + k``, each fitted on ``first``'s training,
+    validation and test patches ``tr``, ``va``, ``te``; their mean class probabilities give the
+    answer. Returns the members' figures and, under ``ensemble_figures``, the ensemble's (train
+    and test accuracy, balanced accuracy, AUC, majority baseline) in the row's keys."""
     import torch
 
-    from bayesgrasp.learning.fitting import materialise, predict
+    from bayesgrasp.learning.fitting import fit, materialise, predict
     from bayesgrasp.learning.metrics import classification_figures
 
     fits = [first]
     for k in range(1, config.ensemble):
         member = dataclasses.replace(cfg, seed=cfg.seed + k)
-        f, _, _, _ = _fit_real(
-            folder, train_entries, test_entries, member, kind, f"known split, member {k + 1}", seeded("known")
-        )
-        fits.append(f)
+        fits.append(fit(tr, va, te, kind, member, progress=True, desc=f"known split, member {k + 1}"))
 
     def answer(ds) -> dict:
         x, y = materialise(ds)
@@ -369,7 +366,7 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
         straddle = straddling_grasps(train_list.present, test_list.present)
         extra = {"straddling_grasps": straddle, "paper_train_accuracy": paper_known["train"] if is_scg else None}
         if config.ensemble > 1:
-            extra.update(_ensemble(folder, train_list.entries, test_list.entries, cfg, kind, f, tr, te, config, seeded))
+            extra.update(_ensemble(cfg, kind, f, tr, va, te, config))
         row = _row("known (published lists)", f, len(tr), paper_known["test"] if is_scg else None, extra)
         if config.ensemble > 1:  # the row's figures are the ensemble's; each member's are kept beside
             row.update(row.pop("ensemble_figures"))
