@@ -66,6 +66,6 @@ def run(args: argparse.Namespace) -> int:
         f"constant answer (train {r.train_rmse_mm:.1f} mm); {r.seconds:.0f} s"
     )
     print(
-        f"wrote {out / 'model.pt'} , config.json and results.json; use it with: bayesgrasp train --init-from {out / 'model.pt'}"
+        f"wrote {out / 'model.pt'}, config.json and results.json; use it with: bayesgrasp train --init-from {out / 'model.pt'}"
     )
     return 0
