@@ -130,6 +130,36 @@ class VPTData:
             return np.zeros(self.object_mask.shape[1:], dtype=bool)
         return self.object_mask[scene] == names.index(name) + 1
 
+    def first_scenes(self, n_scenes: int) -> VPTData:
+        """The dataset cut to the file's first ``n_scenes`` scenes (``scene_row`` < n_scenes; a
+        180-degree copy goes with its source) and their grasps. A file's scenes come in the order
+        of ``datagen.plan`` (objects interleaved, every seed from the scene's index), so the first
+        5k scenes of a five-object dataset are the dataset of k scenes per object made alone
+        (``benchmarks.data_scaling`` cuts nested datasets this way)."""
+        if not isinstance(n_scenes, int) or isinstance(n_scenes, bool) or n_scenes < 1:
+            raise InputError(f"n_scenes must be a positive integer, got {n_scenes!r}")
+        keep_s = self.scene_row < n_scenes
+        new_index = np.full(self.n_scenes, -1, dtype=np.int64)
+        new_index[keep_s] = np.arange(int(keep_s.sum()))
+        keep_g = keep_s[self.scene_index]
+        return dataclasses.replace(
+            self,
+            rgb=self.rgb[keep_s],
+            depth=None if self.depth is None else self.depth[keep_s],
+            object_mask=self.object_mask[keep_s],
+            object_names=tuple(n for n, k in zip(self.object_names, keep_s) if k),
+            scene_row=self.scene_row[keep_s],
+            rotated=self.rotated[keep_s],
+            scene_index=new_index[self.scene_index[keep_g]],
+            u_px=self.u_px[keep_g],
+            v_px=self.v_px[keep_g],
+            angle_deg=self.angle_deg[keep_g],
+            score=self.score[keep_g],
+            grasp_class=self.grasp_class[keep_g],
+            object_name=self.object_name[keep_g],
+            grasp_row=self.grasp_row[keep_g],
+        )
+
     def rotated_180(self) -> VPTData:
         """The 180-degree-rotated dataset: images rotated, ``u' = W-1-u``, ``v' = H-1-v``, angle kept."""
         w, h = self.image_size
