@@ -36,7 +36,11 @@ answer), ROC AUC of P(label 1), and the majority baseline (always the training s
 class) beside the paper's accuracy. ``--ensemble K``: the known split is answered by K networks
 (training seeds S..S+K-1 on the same split and validation grasps) through their mean class
 probabilities, each member's figures beside (``ensemble_members``); the single network's
-figures move by a few points with the training seed.
+figures move by a few points with the training seed. The known split is also answered under the
+training set's class shares (``prior_decision``, ``training_prior`` in its row,
+``known_test_accuracy_training_prior``): the class-weighted loss trains toward a balanced
+posterior, and the accuracy the paper reports is maximised by Bayes' rule with the training
+shares, a rule fixed in advance rather than a threshold fitted on any split.
 
 Sim-to-real (``--sim-data X.h5``, one of our VPT files, e.g. ``bayesgrasp datagen --objects
 known --world paper ...``): a network of the same kind and architecture is trained on our data
@@ -158,12 +162,12 @@ def _fit_real(folder, train_entries, test_entries, cfg, kind: str, desc: str, rn
     return fit(tr, va, te, kind, cfg, progress=True, desc=desc), tr, va, te
 
 
-def _ensemble(cfg, kind: str, first, tr, va, te, config) -> dict:
+def _ensemble(cfg, kind: str, first, tr, va, te, config) -> tuple[dict, list]:
     """The known split answered by ``config.ensemble`` networks: ``first`` (training seed
     ``cfg.seed``) and one more per seed ``cfg.seed + k``, each fitted on ``first``'s training,
     validation and test patches ``tr``, ``va``, ``te``; their mean class probabilities give the
     answer. Returns the members' figures and, under ``ensemble_figures``, the ensemble's (train
-    and test accuracy, balanced accuracy, AUC, majority baseline) in the row's keys."""
+    and test accuracy, balanced accuracy, AUC, majority baseline) in the row's keys; and the fits."""
     import torch
 
     from bayesgrasp.learning.fitting import fit, materialise, predict
@@ -181,7 +185,7 @@ def _ensemble(cfg, kind: str, first, tr, va, te, config) -> dict:
         return classification_figures(y.numpy(), mean, first.majority_class)
 
     train_fig, test_fig = answer(tr), answer(te)
-    return {
+    figures = {
         "ensemble": config.ensemble,
         "ensemble_members": [
             {
@@ -202,6 +206,34 @@ def _ensemble(cfg, kind: str, first, tr, va, te, config) -> dict:
             "majority_accuracy": test_fig["majority_accuracy"],
         },
     }
+    return figures, fits
+
+
+def prior_decision(fits: list, tr, te, class_weighting: bool) -> dict:
+    """The known split answered under the training set's class shares (issue 24): a chosen
+    decision rule, fixed before any test figure was seen, not a threshold fitted to one.
+
+    A loss weighted n / (2 n_c) per class (``TrainConfig.class_weighting``) trains the networks
+    toward the posterior of a *balanced* training set; the answer that maximises accuracy, the
+    figure the paper reports, is the class that maximises that posterior times the training
+    set's class shares n_c / n (Bayes' rule). The mean class probabilities of ``fits`` (one
+    network or an ensemble) are corrected so; unweighted, the network's own answer already is
+    that decision (nothing changes). AUC is unchanged by it (a constant shift of the log-odds);
+    accuracy and balanced accuracy move the opposite ways. Test figures, as
+    ``classification_figures`` gives them."""
+    import torch
+
+    from bayesgrasp.learning.fitting import materialise, predict
+    from bayesgrasp.learning.metrics import classification_figures
+
+    x, y = materialise(te)
+    _, y_train = materialise(tr)
+    mean = torch.stack([torch.softmax(predict(f.model, x), 1) for f in fits]).mean(0)
+    logp = torch.log(mean.clamp_min(1e-12))
+    if class_weighting:
+        shares = torch.bincount(y_train, minlength=2).float().clamp(min=1.0) / len(y_train)
+        logp = logp + torch.log(shares)
+    return classification_figures(y.numpy(), logp, fits[0].majority_class)
 
 
 def _row(name: str, f, n_train: int, paper: float | None, extra: dict | None = None) -> dict:
@@ -365,8 +397,12 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
         known_fit = f
         straddle = straddling_grasps(train_list.present, test_list.present)
         extra = {"straddling_grasps": straddle, "paper_train_accuracy": paper_known["train"] if is_scg else None}
+        fits = [f]
         if config.ensemble > 1:
-            extra.update(_ensemble(cfg, kind, f, tr, va, te, config))
+            figures, fits = _ensemble(cfg, kind, f, tr, va, te, config)
+            extra.update(figures)
+        prior = prior_decision(fits, tr, te, cfg.resolved(kind).class_weighting)
+        extra["training_prior"] = {k: prior[k] for k in ("accuracy", "balanced_accuracy", "auc", "n", "n_positive")}
         row = _row("known (published lists)", f, len(tr), paper_known["test"] if is_scg else None, extra)
         if config.ensemble > 1:  # the row's figures are the ensemble's; each member's are kept beside
             row.update(row.pop("ensemble_figures"))
@@ -439,6 +475,7 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
         "real_patch": {"px": 100, "mm_per_px": REAL_MM_PER_PX, "field_mm": REAL_PATCH_MM},
         "lists": lists,
         "known_test_accuracy": results.get("known", {}).get("test_accuracy"),
+        "known_test_accuracy_training_prior": results.get("known", {}).get("training_prior", {}).get("accuracy"),
         "splits": results,
         "paper": {"known": paper_known, "leave_one_out": paper_loo, "leave_one_out_mean": _mean(paper_loo.values())},
         "bayesgrasp_version": __version__,
@@ -451,6 +488,13 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
         f"weights: {known_fit.weights_source if known_fit else '-'}; seed {config.seed}; missing patches per list: "
         + "; ".join(f"{s['list']} {s['listed'] - s['present']} of {s['listed']}" for s in lists),
     ]
+    if "training_prior" in results.get("known", {}):
+        tp = results["known"]["training_prior"]
+        md.append(
+            f"known split answered under the training set's class shares (`prior_decision`; the paper reports "
+            f"accuracy): test accuracy {_pct(tp['accuracy'])}, balanced {num(tp['balanced_accuracy'])}, "
+            f"AUC {num(tp['auc'])}"
+        )
     if "ensemble_members" in results.get("known", {}):
         md.append(
             "known split's members alone (seed: test accuracy, AUC): "

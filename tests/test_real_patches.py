@@ -151,6 +151,9 @@ def test_the_benchmark_trains_on_the_folder_and_both_ways_against_a_simulated_fi
     doc = json.loads((out / "results.json").read_text())
     known = doc["splits"]["known"]
     assert doc["known_test_accuracy"] == known["test_accuracy"]
+    prior = known["training_prior"]  # the same network's answer under the training shares: same ranking
+    assert doc["known_test_accuracy_training_prior"] == prior["accuracy"] and prior["n"] == known["n_test"]
+    assert prior["auc"] == pytest.approx(known["auc"])
     assert known["n_test"] == 32 and known["straddling_grasps"] == 0 and known["paper_accuracy"] == 0.86
     assert known["auc"] > 0.9 and known["balanced_accuracy"] > 0.75  # the bar through the centre is learnt
     assert set(doc["splits"]["loo"]["objects"]) == {"metal_bar", "screw"}
@@ -190,7 +193,12 @@ def test_an_ensemble_answers_the_known_split_with_its_members_beside(folder, tmp
     assert three["split"] == "known (published lists), ensemble of 3" and three["n_test"] == one["n_test"]
     assert doc["known_test_accuracy"] == three["test_accuracy"]
     text = (tmp_path / "three" / "results.md").read_text()
-    assert "ensemble of 3" in text and "members alone" in text
+    assert "ensemble of 3" in text and "members alone" in text and "training set's class shares" in text
+    # unweighted, the network's own answer is already the decision under the training shares
+    assert main([*common, "--out", str(tmp_path / "plain"), "--unweighted"]) == 0
+    plain = json.loads((tmp_path / "plain" / "results.json").read_text())["splits"]["known"]
+    assert plain["training_prior"]["accuracy"] == plain["test_accuracy"]
+    assert plain["training_prior"]["balanced_accuracy"] == plain["balanced_accuracy"]
 
 
 @pytest.mark.parametrize(
