@@ -318,6 +318,27 @@ def test_ctrl_c_in_datagen_stops_the_workers_keeps_the_shards_and_resumes_to_the
     assert (tmp_path / "run" / "d.h5").read_bytes() == (tmp_path / "whole" / "d.h5").read_bytes()
 
 
+def test_sigterm_to_datagen_stops_its_workers_and_keeps_the_shards(tmp_path):
+    """``kill PID`` (a scheduler ending a job) reaches the parent only: it must stop its workers
+    itself, as on Ctrl-C, instead of dying and leaving them computing."""
+    args = ["datagen", "--objects", "screw", "--grasps-per-object", "24", "--grasps-per-scene", "2"]
+    args += ["--scenes-per-shard", "1", "--workers", "2", "--no-progress", "--out", "d.h5"]
+    proc, _ = _bayesgrasp_at("bayesgrasp.datagen.shards", "write_shard", True, *args, cwd=tmp_path)
+    os.kill(proc.pid, signal.SIGTERM)
+    try:
+        _, err = proc.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        raise
+    assert proc.returncode == 143, err
+    assert "Traceback" not in err and err.count("\n") == 1, err
+    assert err.startswith("bayesgrasp datagen: terminated; ") and "kept in d.h5.shards" in err
+    time.sleep(0.5)
+    group = subprocess.run(["ps", "-o", "stat=,args=", "-g", str(proc.pid)], capture_output=True, text=True).stdout
+    alive = [line for line in group.splitlines() if line.strip() and not line.strip().startswith("Z")]
+    assert not alive, f"processes of the run outlived it: {alive}"
+
+
 def test_ctrl_c_in_train_writes_nothing(tmp_path):
     write_synthetic_vpt(tmp_path / "vpt.h5", n_scenes=4, grasps_per_scene=8)
     args = ["train", "--data", "vpt.h5", "--model", "scg", "--quick", "--epochs", "5000", "--patience", "0"]

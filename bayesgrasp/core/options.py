@@ -34,7 +34,7 @@ from typing import Any
 
 from bayesgrasp.core.errors import BayesgraspError, InputError
 
-EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 1, 2, 130
+EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_TERMINATED = 1, 2, 130, 143
 
 _MISSING = dataclasses.MISSING
 
@@ -278,8 +278,22 @@ def run_guarded(
     """Run ``body`` and turn what the user can act on into one line on stderr and an exit status:
     InputError 2, another BayesgraspError 1, an OS error 1 (the path and the cause), Ctrl-C 130
     (with ``interrupted()``: what was kept and how to go on; default "nothing was written").
+    SIGTERM (``kill PID``, a cluster scheduler ending a job) is handled as Ctrl-C is, exit 143:
+    Python's default would end the process at once and leave its worker processes running.
     ``prog`` (or a callable giving it, once known) starts the line."""
+    import signal
+    import threading
+
     from bayesgrasp.core.outputs import os_error_line
+
+    terminated: list[int] = []
+
+    def on_sigterm(signum, frame) -> None:
+        terminated.append(signum)
+        raise KeyboardInterrupt
+
+    in_main = threading.current_thread() is threading.main_thread()  # signal handlers live there only
+    previous_sigterm = signal.signal(signal.SIGTERM, on_sigterm) if in_main else None
 
     def say(text: str) -> None:
         print(f"{prog() if callable(prog) else prog}: {text}", file=sys.stderr)
@@ -314,10 +328,12 @@ def run_guarded(
             kept = interrupted() if interrupted is not None else None
         except Exception:  # the message must not fail; say the least
             kept = "outputs may be incomplete"
-        say(f"interrupted; {kept or 'nothing was written'}")
-        return EXIT_INTERRUPTED
+        say(f"{'terminated' if terminated else 'interrupted'}; {kept or 'nothing was written'}")
+        return EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
     except OSError as exc:
         say(f"error: {os_error_line(exc)}")
         return EXIT_FAILED
     finally:
         sys.unraisablehook = previous_hook
+        if in_main:
+            signal.signal(signal.SIGTERM, previous_sigterm)
