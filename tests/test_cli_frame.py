@@ -196,8 +196,13 @@ def _wait_for(predicate, proc: subprocess.Popen, timeout_s: float) -> None:
         time.sleep(0.2)
 
 
-def _interrupt(proc: subprocess.Popen) -> tuple[int, str, str]:
-    os.killpg(proc.pid, signal.SIGINT)
+def _interrupt(proc: subprocess.Popen, group: bool = True, sig: int = signal.SIGINT) -> tuple[int, str, str]:
+    """Send ``sig`` to the child's process group (Ctrl-C in a terminal) or, ``group`` False, to
+    the child alone (``kill PID``); its exit status and output."""
+    if group:
+        os.killpg(proc.pid, sig)
+    else:
+        os.kill(proc.pid, sig)
     try:
         out, err = proc.communicate(timeout=120)
     except subprocess.TimeoutExpired:
@@ -324,13 +329,8 @@ def test_sigterm_to_datagen_stops_its_workers_and_keeps_the_shards(tmp_path):
     args = ["datagen", "--objects", "screw", "--grasps-per-object", "24", "--grasps-per-scene", "2"]
     args += ["--scenes-per-shard", "1", "--workers", "2", "--no-progress", "--out", "d.h5"]
     proc, _ = _bayesgrasp_at("bayesgrasp.datagen.shards", "write_shard", True, *args, cwd=tmp_path)
-    os.kill(proc.pid, signal.SIGTERM)
-    try:
-        _, err = proc.communicate(timeout=120)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
-        raise
-    assert proc.returncode == 143, err
+    rc, _, err = _interrupt(proc, group=False, sig=signal.SIGTERM)
+    assert rc == 143, err
     assert "Traceback" not in err and err.count("\n") == 1, err
     assert err.startswith("bayesgrasp datagen: terminated; ") and "kept in d.h5.shards" in err
     time.sleep(0.5)
