@@ -475,6 +475,15 @@ BENCHMARK_CASES = [
     ("ts-data-missing", "train_speed", ["--data", "{in}/none.h5"], 2, "none.h5"),
     ("ts-data-garbage", "train_speed", ["--data", "{in}/garbage.npy"], 2, "garbage.npy"),
     ("ts-out-unwritable", "train_speed", ["--out", UNWRITABLE], 2, UNWRITABLE),
+    ("dsc-out-unwritable", "data_scaling", ["--sizes", "50", "--out", UNWRITABLE], 2, UNWRITABLE),
+    ("dsc-sizes-odd", "data_scaling", ["--sizes", "75", "--out", "o"], 2, "--sizes: 75 is not a multiple of 50"),
+    (
+        "dsc-bank-garbage",
+        "data_scaling",
+        ["--bank-known", "{in}/garbage.npy", "--bank-novel", "{in}/garbage.npy", "--out", "o"],
+        2,
+        "not a readable candidate bank",
+    ),
 ]
 
 if not torch.cuda.is_available():  # on a machine with a GPU these are valid devices
