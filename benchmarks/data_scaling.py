@@ -291,7 +291,7 @@ def run_size(cfg: ScalingConfig, data, n: int, banks: dict[str, Path], folder: P
     return json.loads(row_file.read_text())
 
 
-def make_banks(cfg: ScalingConfig, models: Path, folder: Path, log=print) -> dict[str, Path]:
+def make_banks(cfg: ScalingConfig, models: Path, folder: Path, log=print, progress: bool = True) -> dict[str, Path]:
     """Simulate one bank per set with the networks in ``models`` (kept; reused when its config is the same)."""
     from bayesgrasp.benchmarks import candidate_ceiling as cc
 
@@ -304,7 +304,7 @@ def make_banks(cfg: ScalingConfig, models: Path, folder: Path, log=print) -> dic
             log(f"data_scaling: {set_name} bank read back from {path}")
         else:
             log(f"data_scaling: simulating the {set_name} bank ({cfg.bank_scenes} scenes, 54 candidates each)")
-            cc.save_bank(cc.simulate_bank(ccfg, models, progress=True), path)
+            cc.save_bank(cc.simulate_bank(ccfg, models, progress=progress), path)
         out[set_name] = path
     return out
 
@@ -421,7 +421,7 @@ def run(cfg: ScalingConfig, out: Path, banks: dict[str, Path] | None = None, pro
     sizes = list(cfg.sizes)
     if banks is None:  # simulated with the smallest size's networks (their GRE chooses the windows)
         train_size(cfg, data, sizes[0], out / f"n{sizes[0]}", log)
-        banks = make_banks(cfg, out / f"n{sizes[0]}" / "models", out / "banks", log)
+        banks = make_banks(cfg, out / f"n{sizes[0]}" / "models", out / "banks", log, progress)
     rows = []
     for n in sizes:
         rows.append(run_size(cfg, data, n, banks, out / f"n{n}", log))
