@@ -42,7 +42,6 @@ Cost on the 2-core development machine, paper world: the dataset about 0.25 s a 
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import sys
 import time
@@ -140,11 +139,9 @@ def train_config(cfg: ScalingConfig, kind: str):
 
 
 def _sha(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()[:16]
+    from bayesgrasp.core.provenance import file_sha256
+
+    return file_sha256(path)[:16]
 
 
 def held_top(rows: list[dict], pick: str) -> dict:
@@ -168,18 +165,17 @@ def bank_figures(doc: dict) -> dict:
 
 
 def table1_figures(result) -> dict:
-    """Per set: each learned policy's success over its scored attempts, and the paired test of
-    Bayesian Grasp against the vision baseline."""
-    from bayesgrasp.benchmarks.table1 import LEARNED_POLICIES
+    """Per set: each learned policy's success over its scored attempts (all objects pooled: the
+    counts of ``table1.summary_rows``' per-set rows), and the paired test of Bayesian Grasp
+    against the vision baseline."""
+    from bayesgrasp.benchmarks.table1 import LEARNED_POLICIES, summary_rows
 
+    pooled = {(r["set"], r["policy"]): r for r in summary_rows(result) if r["object"] == "average"}
     out = {}
-    for set_name, objs in result.objects.items():
+    for set_name in result.objects:
         rates = {}
         for pol in LEARNED_POLICIES:
-            k = n = 0
-            for o in objs:
-                a, b = result.successes(set_name, pol, o)
-                k, n = k + a, n + b
+            k, n = pooled[set_name, pol]["successes"], pooled[set_name, pol]["attempts"]
             rates[pol] = {"successes": k, "n": n, "rate": k / n if n else float("nan")}
         t = result.paired(set_name, "bayesian", "vision_based")
         out[set_name] = {
@@ -198,7 +194,8 @@ def table1_figures(result) -> dict:
 def train_size(cfg: ScalingConfig, data, n: int, folder: Path, log=print) -> dict:
     """Train the GRE, SCG and vision networks on the first ``n`` grasps' scenes of ``data`` into
     ``folder/models/<kind>/`` (read back when the size, dataset and training configs are
-    unchanged); per network its training and test sizes, test accuracy and AUC."""
+    unchanged). Returns the marker ``trained.json``: its ``inputs`` and, under ``test``, per network
+    its training and test sizes, test accuracy and AUC."""
     from bayesgrasp.core.outputs import atomic_write_text, strict_json
     from bayesgrasp.learning import training
 
@@ -214,7 +211,7 @@ def train_size(cfg: ScalingConfig, data, n: int, folder: Path, log=print) -> dic
     marker = folder / "models" / "trained.json"
     if marker.is_file() and (doc := json.loads(marker.read_text())).get("inputs") == inputs:
         log(f"data_scaling: {n} grasps: networks read back from {marker.parent}")
-        return doc["test"]
+        return doc
     sub = data.first_scenes(n // GRASPS_PER_SCENE)
     t0 = time.perf_counter()
     test = {}
@@ -230,23 +227,25 @@ def train_size(cfg: ScalingConfig, data, n: int, folder: Path, log=print) -> dic
     test["seconds"] = time.perf_counter() - t0
     test["valid_grasps"], test["scenes"] = sub.n_grasps, sub.n_scenes
     atomic_write_text(marker, strict_json({"inputs": inputs, "test": test}))
-    return json.loads(marker.read_text())["test"]
+    return json.loads(marker.read_text())
 
 
-def run_size(cfg: ScalingConfig, data, n: int, banks: dict[str, Path], folder: Path, log=print) -> dict:
-    """The row of size ``n``: its networks (``train_size``), the banks ranked with them, Table I
-    if asked (read back when every input is unchanged)."""
+def run_size(cfg: ScalingConfig, data, n: int, banks: dict[str, tuple[dict, str]], folder: Path, log=print) -> dict:
+    """The row of size ``n``: its networks (``train_size``), the banks (``{set: (bank, its file's
+    hash)}``, loaded once for every size) ranked with them, Table I if asked (read back when every
+    input is unchanged)."""
     from bayesgrasp.benchmarks import candidate_ceiling as cc
     from bayesgrasp.benchmarks.policies import load_networks
     from bayesgrasp.core.outputs import atomic_write_text, strict_json
 
-    test = train_size(cfg, data, n, folder, log)
+    trained = train_size(cfg, data, n, folder, log)
+    test = trained["test"]
     inputs = json.loads(
         json.dumps(
             {
                 "size": n,
-                "trained": json.loads((folder / "models" / "trained.json").read_text())["inputs"],
-                "banks": {s: _sha(p) for s, p in banks.items()},
+                "trained": trained["inputs"],
+                "banks": {s: sha for s, (_, sha) in banks.items()},
                 "table1_attempts": cfg.table1_attempts,
                 "world": cfg.world,
             }
@@ -259,8 +258,8 @@ def run_size(cfg: ScalingConfig, data, n: int, banks: dict[str, Path], folder: P
     models = folder / "models"
     nets = load_networks(models, ("scg", "vision"))
     ranked = {}
-    for set_name, path in banks.items():
-        doc = cc.score_bank(cc.load_bank(path), nets["scg"], nets["vision"], models)
+    for set_name, (bank, _) in banks.items():
+        doc = cc.score_bank(bank, nets["scg"], nets["vision"], models)
         atomic_write_text(folder / f"bank_{set_name}.json", json.dumps(doc, indent=1))
         ranked[set_name] = bank_figures(doc)
     t1, t1_s = None, 0.0
@@ -404,6 +403,7 @@ def plot(doc: dict, path: Path) -> None:
 
 def run(cfg: ScalingConfig, out: Path, banks: dict[str, Path] | None = None, progress: bool = True, log=print) -> dict:
     """The whole benchmark into ``out``; its document (also written as ``data_scaling.json``)."""
+    from bayesgrasp.benchmarks import candidate_ceiling as cc
     from bayesgrasp.core.outputs import atomic_write_text
     from bayesgrasp.core.provenance import float_path, package_versions
     from bayesgrasp.datagen.config import RunOptions
@@ -422,14 +422,14 @@ def run(cfg: ScalingConfig, out: Path, banks: dict[str, Path] | None = None, pro
     if banks is None:  # simulated with the smallest size's networks (their GRE chooses the windows)
         train_size(cfg, data, sizes[0], out / f"n{sizes[0]}", log)
         banks = make_banks(cfg, out / f"n{sizes[0]}" / "models", out / "banks", log, progress)
-    rows = []
-    for n in sizes:
-        rows.append(run_size(cfg, data, n, banks, out / f"n{n}", log))
+    hashes = {set_name: _sha(path) for set_name, path in banks.items()}  # once, not per size
+    loaded = {set_name: (cc.load_bank(path), hashes[set_name]) for set_name, path in banks.items()}
+    rows = [run_size(cfg, data, n, loaded, out / f"n{n}", log) for n in sizes]
     doc = {
         "benchmark": "data_scaling",
         "config": cfg.to_dict(),
         "dataset": {"path": str(vpt), "config": dcfg.to_dict(), "seconds": data_s},
-        "banks": {k: {"path": str(p), "sha256_16": _sha(p)} for k, p in banks.items()},
+        "banks": {k: {"path": str(p), "sha256_16": hashes[k]} for k, p in banks.items()},
         "rows": rows,
         "package_versions": package_versions(),
         "float_path": float_path(),

@@ -39,6 +39,7 @@ import numpy as np
 from bayesgrasp.benchmarks.result_file import write_results
 from bayesgrasp.core.options import Parser, run_guarded
 from bayesgrasp.core.outputs import check_dir
+from bayesgrasp.core.provenance import file_sha256
 
 OBJECTS = ("metal_bar", "yogurt")
 GRASPS_PER_SCENE = 10
@@ -94,7 +95,7 @@ def end_to_end(n_trials: int, workers: int, folder: Path, threads: int = 1, warm
         "trials_per_s": s.trials_run / wall,
         "worker_peak_rss_mib": s.peak_worker_rss_kib / 1024,
         "class_counts": list(s.class_counts),
-        "file_sha256": _sha256(out),
+        "file_sha256": file_sha256(out),
     }
 
 
@@ -104,12 +105,6 @@ def _cpu_s() -> float:
 
     a, b = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
     return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
-
-
-def _sha256(path: Path) -> str:
-    import hashlib
-
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def bare_physics(k: int = GRASPS_PER_SCENE) -> dict:

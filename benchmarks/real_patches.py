@@ -168,9 +168,7 @@ def _ensemble(cfg, kind: str, first, tr, va, te, config) -> tuple[dict, list]:
     validation and test patches ``tr``, ``va``, ``te``; their mean class probabilities give the
     answer. Returns the members' figures and, under ``ensemble_figures``, the ensemble's (train
     and test accuracy, balanced accuracy, AUC, majority baseline) in the row's keys; and the fits."""
-    import torch
-
-    from bayesgrasp.learning.fitting import fit, materialise, predict
+    from bayesgrasp.learning.fitting import fit, materialise
     from bayesgrasp.learning.metrics import classification_figures
 
     fits = [first]
@@ -180,9 +178,7 @@ def _ensemble(cfg, kind: str, first, tr, va, te, config) -> tuple[dict, list]:
 
     def answer(ds) -> dict:
         x, y = materialise(ds)
-        probs = [torch.softmax(predict(f.model, x), 1) for f in fits]
-        mean = torch.log(torch.stack(probs).mean(0).clamp_min(1e-12))  # log-probabilities: softmax gives the mean back
-        return classification_figures(y.numpy(), mean, first.majority_class)
+        return classification_figures(y.numpy(), mean_log_probs(fits, x), first.majority_class)
 
     train_fig, test_fig = answer(tr), answer(te)
     figures = {
@@ -209,30 +205,41 @@ def _ensemble(cfg, kind: str, first, tr, va, te, config) -> tuple[dict, list]:
     return figures, fits
 
 
-def prior_decision(fits: list, tr, te, class_weighting: bool) -> dict:
+def mean_log_probs(fits: list, x):
+    """(N, 2) log of the mean class probabilities of ``fits``' networks on the images ``x``
+    (one network: its own; softmax of it gives the mean back)."""
+    import torch
+
+    from bayesgrasp.learning.fitting import predict
+
+    probs = [torch.softmax(predict(f.model, x), 1) for f in fits]
+    return torch.log(torch.stack(probs).mean(0).clamp_min(1e-12))
+
+
+def prior_decision(fits: list, te, class_weighting: bool) -> dict:
     """The known split answered under the training set's class shares (issue 24): a chosen
     decision rule, fixed before any test figure was seen, not a threshold fitted to one.
 
     A loss weighted n / (2 n_c) per class (``TrainConfig.class_weighting``) trains the networks
     toward the posterior of a *balanced* training set; the answer that maximises accuracy, the
     figure the paper reports, is the class that maximises that posterior times the training
-    set's class shares n_c / n (Bayes' rule). The mean class probabilities of ``fits`` (one
-    network or an ensemble) are corrected so; unweighted, the network's own answer already is
-    that decision (nothing changes). AUC is unchanged by it (a constant shift of the log-odds);
+    set's class shares n_c / n (Bayes' rule; the counts of the first fit's training figures, the
+    patches every member was fitted on). The mean class probabilities of ``fits`` (one network
+    or an ensemble) are corrected so; unweighted, the network's own answer already is that
+    decision (nothing changes). AUC is unchanged by it (a constant shift of the log-odds);
     accuracy and balanced accuracy move the opposite ways. Test figures, as
     ``classification_figures`` gives them."""
     import torch
 
-    from bayesgrasp.learning.fitting import materialise, predict
+    from bayesgrasp.learning.fitting import materialise
     from bayesgrasp.learning.metrics import classification_figures
 
     x, y = materialise(te)
-    _, y_train = materialise(tr)
-    mean = torch.stack([torch.softmax(predict(f.model, x), 1) for f in fits]).mean(0)
-    logp = torch.log(mean.clamp_min(1e-12))
+    logp = mean_log_probs(fits, x)
     if class_weighting:
-        shares = torch.bincount(y_train, minlength=2).float().clamp(min=1.0) / len(y_train)
-        logp = logp + torch.log(shares)
+        train = fits[0].train
+        counts = torch.tensor([train["n"] - train["n_positive"], train["n_positive"]]).float()
+        logp = logp + torch.log(counts.clamp(min=1.0) / train["n"])  # a class absent counted once, as class_weights
     return classification_figures(y.numpy(), logp, fits[0].majority_class)
 
 
@@ -401,7 +408,7 @@ def run(config: RealPatchesConfig, out_tmp: Path) -> dict:
         if config.ensemble > 1:
             figures, fits = _ensemble(cfg, kind, f, tr, va, te, config)
             extra.update(figures)
-        prior = prior_decision(fits, tr, te, cfg.resolved(kind).class_weighting)
+        prior = prior_decision(fits, te, cfg.resolved(kind).class_weighting)
         extra["training_prior"] = {k: prior[k] for k in ("accuracy", "balanced_accuracy", "auc", "n", "n_positive")}
         row = _row("known (published lists)", f, len(tr), paper_known["test"] if is_scg else None, extra)
         if config.ensemble > 1:  # the row's figures are the ensemble's; each member's are kept beside

@@ -9,6 +9,17 @@ from pathlib import Path
 PACKAGES = ("bayesgrasp", "mujoco", "numpy", "torch", "torchvision", "h5py", "trimesh", "coacd", "scipy")
 
 
+def file_sha256(path: str | Path) -> str:
+    """The SHA-256 of a file's bytes (hex), read in 1 MiB blocks: which input file made an output."""
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
 def package_versions(packages: tuple[str, ...] = PACKAGES) -> dict[str, str]:
     """{package: version} for the installed ``packages`` (missing ones are left out), plus Python."""
     out = {"python": platform.python_version()}
