@@ -196,6 +196,13 @@ def _wait_for(predicate, proc: subprocess.Popen, timeout_s: float) -> None:
         time.sleep(0.2)
 
 
+def _alive_in_group(pid: int) -> list[str]:
+    """The processes of process group ``pid`` still running (zombies left out: multiprocessing's
+    tracker may be one), as ``ps`` lists them."""
+    group = subprocess.run(["ps", "-o", "stat=,args=", "-g", str(pid)], capture_output=True, text=True).stdout
+    return [line for line in group.splitlines() if line.strip() and not line.strip().startswith("Z")]
+
+
 def _interrupt(proc: subprocess.Popen, group: bool = True, sig: int = signal.SIGINT) -> tuple[int, str, str]:
     """Send ``sig`` to the child's process group (Ctrl-C in a terminal) or, ``group`` False, to
     the child alone (``kill PID``); its exit status and output."""
@@ -307,8 +314,7 @@ def test_ctrl_c_in_datagen_stops_the_workers_keeps_the_shards_and_resumes_to_the
     assert "run the same command with --resume" in err
     assert not (tmp_path / "run" / "d.h5").exists()
     time.sleep(0.5)
-    group = subprocess.run(["ps", "-o", "stat=,args=", "-g", str(proc.pid)], capture_output=True, text=True).stdout
-    alive = [line for line in group.splitlines() if line.strip() and not line.strip().startswith("Z")]
+    alive = _alive_in_group(proc.pid)
     assert not alive, f"processes of the run outlived it: {alive}"  # (multiprocessing's tracker may be a zombie)
     done = subprocess.run(
         [sys.executable, "-m", "bayesgrasp", *args, "--resume"], cwd=tmp_path / "run", capture_output=True, text=True
@@ -334,8 +340,7 @@ def test_sigterm_to_datagen_stops_its_workers_and_keeps_the_shards(tmp_path):
     assert "Traceback" not in err and err.count("\n") == 1, err
     assert err.startswith("bayesgrasp datagen: terminated; ") and "kept in d.h5.shards" in err
     time.sleep(0.5)
-    group = subprocess.run(["ps", "-o", "stat=,args=", "-g", str(proc.pid)], capture_output=True, text=True).stdout
-    alive = [line for line in group.splitlines() if line.strip() and not line.strip().startswith("Z")]
+    alive = _alive_in_group(proc.pid)
     assert not alive, f"processes of the run outlived it: {alive}"
 
 
