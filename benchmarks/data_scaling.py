@@ -264,15 +264,22 @@ def run_size(cfg: ScalingConfig, data, n: int, banks: dict[str, tuple[dict, str]
         ranked[set_name] = bank_figures(doc)
     t1, t1_s = None, 0.0
     if cfg.table1_attempts:
-        from bayesgrasp.benchmarks.policies import learned_policies
-        from bayesgrasp.benchmarks.table1 import LEARNED_POLICIES, Table1Config, run_table1, write_outputs
+        from bayesgrasp.benchmarks.policies import LearnedSource
+        from bayesgrasp.benchmarks.table1 import (
+            LEARNED_POLICIES,
+            Table1Config,
+            default_processes,
+            run_table1,
+            write_outputs,
+        )
 
         t = time.perf_counter()
         t1_cfg = Table1Config(
             attempts_per_object=cfg.table1_attempts, policies=LEARNED_POLICIES, seed=cfg.seed, world=cfg.world
         )
         log(f"data_scaling: {n} grasps: Table I ({cfg.table1_attempts} attempts per object and policy)")
-        result = run_table1(t1_cfg, learned_policies(models, LEARNED_POLICIES, "random"), [], progress=False)
+        source = LearnedSource(models, "random")  # the two sets side by side, the same attempts as in one process
+        result = run_table1(t1_cfg, source, [], progress=False, processes=default_processes())
         (folder / "table1").mkdir(exist_ok=True)
         write_outputs(result, folder / "table1", extra={"models": str(models), "select": "random", "novel_mesh": None})
         t1, t1_s = table1_figures(result), time.perf_counter() - t

@@ -8,6 +8,7 @@ share the GRE: ``bayesian`` = GRE + SCG, ``vision_based`` = GRE + vision network
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from bayesgrasp.core.errors import InputError
@@ -74,3 +75,18 @@ def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select:
             prior = files[SECOND_FACTOR_NETWORK[p]] if p in SECOND_FACTOR_NETWORK else None
             out[p] = load_policy(files["gre"], files[RANKING_NETWORK[p]], select=select, prior_checkpoint=prior).grasp
     return out
+
+
+@dataclass(frozen=True)
+class LearnedSource:
+    """Where the learned policies come from: a models folder and the GRE window choice
+    (``learned_policies``' arguments). Unlike the policies themselves (closures over loaded
+    networks) it pickles, so a Table I set run in another process loads its own
+    (``run_table1(processes=2)``)."""
+
+    models: str | Path | None
+    select: str = "random"
+
+    def policies(self, wanted: tuple[str, ...]) -> dict:
+        """``learned_policies(self.models, wanted, self.select)``."""
+        return learned_policies(self.models, wanted, self.select)

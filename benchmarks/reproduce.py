@@ -293,7 +293,7 @@ class Pipeline:
             {"config": t1_cfg.to_dict(), "select": "random"},
             ("models",),
             ("table1.csv", "table1.md", "table1.png", "table1_result.json"),
-            lambda f: self._table1(f, models, t1_cfg),
+            lambda f: self._table1(f, models, t1_cfg, p.workers),
         )
         ceiling = None
         if p.ceiling_scenes:
@@ -361,12 +361,13 @@ class Pipeline:
         (folder / "stage_outputs.json").write_text(json.dumps(outs, indent=2))
 
     @staticmethod
-    def _table1(folder: Path, models: Path, cfg) -> None:
-        from bayesgrasp.benchmarks.policies import learned_policies
+    def _table1(folder: Path, models: Path, cfg, processes: int) -> None:
+        from bayesgrasp.benchmarks.policies import LearnedSource
         from bayesgrasp.benchmarks.table1 import run_table1, write_outputs
 
-        learned = learned_policies(models, cfg.policies, "random")
-        result = run_table1(cfg, learned, [], progress=False)
+        source = LearnedSource(models, "random")
+        # the two sets side by side (the preset's workers), the same attempts as in one process
+        result = run_table1(cfg, source, [], progress=False, processes=processes)
         write_outputs(result, folder, extra={"models": str(models), "select": "random", "novel_mesh": None})
 
     def _ceiling(self, folder: Path, models: Path) -> None:

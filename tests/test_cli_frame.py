@@ -344,6 +344,25 @@ def test_sigterm_to_datagen_stops_its_workers_and_keeps_the_shards(tmp_path):
     assert not alive, f"processes of the run outlived it: {alive}"
 
 
+def test_sigterm_to_table1_stops_the_process_of_its_other_set(tmp_path):
+    """``table1 --processes 2`` runs the novel set in a spawned process: ``kill PID`` reaches the
+    parent alone, which must end that process too and write nothing."""
+    args = ["table1", "--policies", "heuristic", "--attempts", "3", "--processes", "2", "--no-progress"]
+    proc, _ = _bayesgrasp_at(
+        "bayesgrasp.benchmarks.table1.runner", "scene_attempts", True, *args, "--out", "t1", cwd=tmp_path
+    )
+    rc, _, err = _interrupt(proc, group=False, sig=signal.SIGTERM)
+    assert rc == 143, err
+    assert (
+        err
+        == "bayesgrasp table1: terminated; nothing was written to t1 (a Table I run does not resume); run the command again\n"
+    )
+    time.sleep(0.5)
+    alive = _alive_in_group(proc.pid)
+    assert not alive, f"processes of the run outlived it: {alive}"
+    assert not (tmp_path / "t1").exists()
+
+
 def test_ctrl_c_in_train_writes_nothing(tmp_path):
     write_synthetic_vpt(tmp_path / "vpt.h5", n_scenes=4, grasps_per_scene=8)
     args = ["train", "--data", "vpt.h5", "--model", "scg", "--quick", "--epochs", "5000", "--patience", "0"]

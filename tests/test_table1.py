@@ -335,3 +335,44 @@ def test_novel_mesh_folder_adds_user_meshes_to_the_novel_set(tmp_path, capsys):
         == 2
     )
     assert "entry 'brick.stl' needs a mass_g" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def tiny_models(tmp_path_factory):
+    """Briefly trained GRE, SCG and vision networks (synthetic bars: their quality does not
+    matter, that each process ranks with the same ones does)."""
+    from bayesgrasp.learning import training, vpt
+
+    models = tmp_path_factory.mktemp("models")
+    data = vpt.synthetic_bar_data(np.random.default_rng(0), n_scenes=6)
+    cfg = training.TrainConfig(arch="cnn", input_px=32, epochs=1, batch_size=16, augment_180=False)
+    for kind in ("gre", "scg", "vision"):
+        training.train(data, kind, cfg, models / kind, progress=False)
+    return models
+
+
+def test_two_processes_give_the_attempts_of_one(tiny_models, tmp_path):
+    """``processes=2``: the novel set (with a user mesh, which must cross to the spawned process)
+    runs beside the known one, the learned policies loaded there from the same models folder;
+    every attempt, scene count and object list equals the one-process run's."""
+    import trimesh
+
+    from bayesgrasp.benchmarks.policies import LearnedSource
+    from bayesgrasp.sim.objects.user_mesh import load_user_mesh
+
+    mesh = tmp_path / "brick.stl"
+    trimesh.creation.box(extents=(0.06, 0.04, 0.03)).export(mesh)
+    extra = [load_user_mesh(mesh, 120)]
+    cfg = Table1Config(attempts_per_object=1, policies=("vision_based", "bayesian", "heuristic"), seed=11)
+    source = LearnedSource(tiny_models, "random")
+    one = run_table1(cfg, source, extra, progress=False)
+    two = run_table1(cfg, source, extra, progress=False, processes=2)
+    assert [a.set_name for a in one.attempts].count("novel") > 0 and "brick" in one.objects["novel"]
+    as_json = [json.dumps(dataclasses.asdict(a)) for a in one.attempts]  # NaN scores compare equal here
+    assert [json.dumps(dataclasses.asdict(a)) for a in two.attempts] == as_json
+    assert (two.objects, two.scenes_used, two.shortfall) == (one.objects, one.scenes_used, one.shortfall)
+    # callables cannot cross processes; a missing checkpoint is the same one line as in one process
+    with pytest.raises(InputError, match="LearnedSource"):
+        run_table1(cfg, source.policies(cfg.policies), progress=False, processes=2)
+    with pytest.raises(InputError, match="missing checkpoint"):
+        run_table1(cfg, LearnedSource(tmp_path / "none"), progress=False, processes=2)

@@ -61,6 +61,14 @@ def configure(p: argparse.ArgumentParser) -> None:
         help="GRE window choice among positives of the learned policies (paper: random)",
     )
     g.add_argument("--novel-mesh", metavar="DIR", help="add the meshes of DIR (with manifest.json) to the novel set")
+    p.add_argument(
+        "--processes",
+        type=int,
+        default=None,
+        metavar="P",
+        help="run the object sets side by side in P processes (at most one per set; the same attempts as "
+        "in one process); default: 2 on a machine with 2 or more CPUs, else 1",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -102,16 +110,22 @@ def _with_models_world(cfg, args: argparse.Namespace):
 
 
 def run(args: argparse.Namespace) -> int:
-    from bayesgrasp.benchmarks.policies import learned_policies
-    from bayesgrasp.benchmarks.table1 import markdown_table, run_table1, write_outputs
+    from bayesgrasp.benchmarks.policies import LearnedSource
+    from bayesgrasp.benchmarks.table1 import default_processes, markdown_table, run_table1, write_outputs
+    from bayesgrasp.core.errors import check_count
     from bayesgrasp.core.outputs import check_dir, staged_dir
 
     cfg = _options().build(args)
+    processes = default_processes() if args.processes is None else args.processes
+    check_count("--processes", processes, 1, 64, "at most one process per object set is used")
     out = check_dir(args.out)
-    learned = learned_policies(args.models, cfg.policies, args.select)  # checks the checkpoints first
+    source = LearnedSource(args.models, args.select)
+    learned = source.policies(cfg.policies)  # checks the checkpoints first
+    if processes > 1 and len(cfg.sets) > 1:
+        learned = source  # each set's process loads its own
     cfg = _with_models_world(cfg, args)
     extra = load_novel_meshes(args.novel_mesh) if args.novel_mesh else []
-    result = run_table1(cfg, learned, extra, progress=not args.no_progress)
+    result = run_table1(cfg, learned, extra, progress=not args.no_progress, processes=processes)
     with staged_dir(out) as tmp:
         paths = write_outputs(
             result, tmp, extra={"models": args.models, "select": args.select, "novel_mesh": args.novel_mesh}

@@ -69,7 +69,7 @@ from bayesgrasp.benchmarks.table1.policies import (
 )
 from bayesgrasp.benchmarks.table1.report import bar_chart, markdown_table, summary_rows, write_outputs
 from bayesgrasp.benchmarks.table1.result import Attempt, Table1Result
-from bayesgrasp.benchmarks.table1.runner import run_table1, scene_attempts
+from bayesgrasp.benchmarks.table1.runner import default_processes, run_table1, scene_attempts
 from bayesgrasp.benchmarks.table1.scheduling import (
     TargetSchedule,
     cell_config,
@@ -113,6 +113,7 @@ __all__ = [
     "mcnemar_exact",
     "object_pixels",
     "random_grasp",
+    "default_processes",
     "run_table1",
     "scene_attempts",
     "scene_placement_seeds",
