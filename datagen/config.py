@@ -282,6 +282,13 @@ class DatagenConfig:
         _check_int("seed", self.seed, 0, 2**63 - 1)
         if not isinstance(self.sampling, SamplingConfig):
             raise InputError(f"sampling must be a SamplingConfig, got {type(self.sampling).__name__}")
+        if self.sampling.scheme == "dense":  # whole windows of 54 candidates (datagen/sampling.py)
+            for name in ("grasps_per_scene", "grasps_per_object"):
+                if getattr(self, name) % 54:
+                    raise InputError(
+                        f"the dense sampler simulates whole GRE windows of 54 candidates: {name} must be a "
+                        f"multiple of 54, got {getattr(self, name)}"
+                    )
         if not isinstance(self.cell, CellConfig):
             raise InputError(f"cell must be a sim.CellConfig, got {type(self.cell).__name__}")
         if not isinstance(self.metric, MetricConfig):

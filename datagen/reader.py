@@ -45,7 +45,10 @@ GROUPS = ("scenes", "grasps")
 def _schema_fields() -> dict[str, tuple[object, tuple[int, ...]]]:
     """``"group/name"`` -> (dtype, row shape) of every dataset the schema defines."""
     out = {}
-    for group, fields in (("scenes", schema.SCENE_FIELDS), ("grasps", schema.GRASP_FIELDS)):
+    for group, fields in (
+        ("scenes", schema.SCENE_FIELDS),
+        ("grasps", {**schema.GRASP_FIELDS, **schema.DENSE_GRASP_FIELDS}),
+    ):
         for name, spec in fields.items():
             out[f"{group}/{name}"] = spec
     return out
@@ -53,7 +56,7 @@ def _schema_fields() -> dict[str, tuple[object, tuple[int, ...]]]:
 
 def required_fields() -> tuple[str, ...]:
     """The datasets every schema version has (``"group/name"``): what a full check requires."""
-    return tuple(k for k in _schema_fields() if schema.FIELD_SINCE.get(k, 1) == 1)
+    return tuple(k for k in _schema_fields() if schema.FIELD_SINCE.get(k, 1) == 1 and k not in schema.OPTIONAL_FIELDS)
 
 
 def _decode(v: Any) -> Any:

@@ -29,6 +29,13 @@ and ``N(0, policy_jitter_deg^2)`` in angle; else the authors' draw. Most such ca
 the object or across it at a wrong angle, which is what the networks must learn to rank; the
 authors' share keeps the grasps on the object that the paper's dataset holds.
 
+``sample_dense_grasps`` (scheme ``dense``, issue 22) simulates whole windows, as the candidate bank
+does: each block of 54 grasps of a scene is every candidate of one of the object's GRE windows (the
+windows drawn without repetition while the object has that many, uniformly; the candidates in
+``window_candidates`` order, no jitter), and the file records each grasp's window and candidate
+(``/grasps/window``, ``/grasps/candidate``), so that a loss over a window's candidates can be
+written (``TrainConfig.window_loss_weight``). A scene's grasps must be a multiple of 54.
+
 ``sample_pixel_grasps`` is the metric-consistency benchmark's distribution: a pixel uniform
 over the object's pixels (off-centre grasps as likely as their share of the object) and an
 angle uniform in [0, 180) or across the object with a uniform jitter.
@@ -43,7 +50,7 @@ import numpy as np
 
 from bayesgrasp.core.errors import InputError
 
-SCHEMES = ("text", "authors", "windows")
+SCHEMES = ("text", "authors", "windows", "dense")
 """The grasp samplers (``SamplingConfig.scheme``); a world names one (``sim/worlds.py``)."""
 
 
@@ -57,7 +64,7 @@ class SamplingConfig:
     of a uniform angle. angle_sigma_deg: spread of the "across" angle [deg]. scheme: "text"
     (the distribution above, ``sample_grasps``) or "authors" (``sample_authors_grasps``: the
     authors' dataset sampler; the fields above are then unused) or "windows"
-    (``sample_window_grasps``). window_px: the authors' window around the drawn pixel whose
+    (``sample_window_grasps``) or "dense" (``sample_dense_grasps``: whole windows). window_px: the authors' window around the drawn pixel whose
     principal axis sets the angle [px]. p_policy: the windows sampler's share of policy
     candidates (default 0.7: most of the data where the policy ranks, a third on the object as
     the paper's). policy_jitter_px, policy_jitter_deg: their jitter (default 4 px, a sixth of the
@@ -240,6 +247,37 @@ def sample_window_grasps(
             out[i] = _authors_grasp(us, vs, rng, cfg.window_px, width_px, height_px)
     out[:, 2] = np.where(out[:, 2] >= 180.0, 0.0, out[:, 2])
     return out
+
+
+CANDIDATES_PER_WINDOW = 54
+"""Candidates of a GRE window (3 x 3 positions x 6 angles, ``core.window_geometry``): a dense
+scene's grasps come in blocks of this many."""
+
+
+def sample_dense_grasps(
+    mask: np.ndarray, label: int, k: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``dense`` scheme (module docstring): ((k, 3) float32 grasps (u_px, v_px, angle_deg),
+    (k,) int16 window index into ``window_origins``, (k,) int8 candidate index 0..53).
+
+    ``k`` must be a multiple of 54; block ``b`` is window ``w[b]`` of a random permutation of the
+    object's windows (repeated from its start when the scene asks for more blocks than the object
+    has windows)."""
+    from bayesgrasp.core.window_geometry import target_windows, window_candidates, window_origins
+
+    if k % CANDIDATES_PER_WINDOW:
+        raise InputError(f"the dense sampler simulates whole windows: {k} grasps is not a multiple of 54")
+    all_origins = window_origins(mask.shape[1], mask.shape[0])
+    mine = np.flatnonzero(target_windows(mask, label - 1))
+    if not len(mine):
+        raise InputError(f"object {label - 1} is not visible in the scene image")
+    blocks = k // CANDIDATES_PER_WINDOW
+    chosen = np.resize(rng.permutation(mine), blocks)
+    uva = np.concatenate([window_candidates(tuple(all_origins[w])) for w in chosen]).astype(np.float32)
+    uva[:, 2] = np.where(uva[:, 2] >= 180.0, 0.0, uva[:, 2])
+    window = np.repeat(chosen, CANDIDATES_PER_WINDOW).astype(np.int16)
+    candidate = np.tile(np.arange(CANDIDATES_PER_WINDOW), blocks).astype(np.int8)
+    return uva, window, candidate
 
 
 def sample_pixel_grasps(

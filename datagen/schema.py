@@ -48,6 +48,25 @@ GRASP_FIELDS: dict[str, tuple[object, tuple[int, ...]]] = {
     "randomization": (np.float32, (len(RANDOMIZATION_PARAMETERS),)),
 }
 
+DENSE_GRASP_FIELDS: dict[str, tuple[object, tuple[int, ...]]] = {
+    "window": (np.int16, ()),
+    "candidate": (np.int8, ()),
+}
+"""Datasets only the ``dense`` sampler writes (``datagen.sampling.sample_dense_grasps``; files of
+the other samplers lack them, byte for byte as before): each grasp's GRE window (index into
+``core.window_geometry.window_origins``, 0..19) and its candidate in that window
+(``window_candidates`` order, 0..53)."""
+
+OPTIONAL_FIELDS = tuple(f"grasps/{name}" for name in DENSE_GRASP_FIELDS)
+"""``"group/name"`` of the datasets a file of any version may lack (written by one sampler)."""
+
+
+def grasp_fields(scheme: str) -> dict[str, tuple[object, tuple[int, ...]]]:
+    """The ``/grasps`` datasets a file of sampler ``scheme`` holds: ``GRASP_FIELDS``, and
+    ``DENSE_GRASP_FIELDS`` for the ``dense`` sampler."""
+    return {**GRASP_FIELDS, **DENSE_GRASP_FIELDS} if scheme == "dense" else dict(GRASP_FIELDS)
+
+
 FIELD_SINCE: dict[str, int] = {"grasps/pad_channels": 2, "grasps/randomization": 2}
 """``"grasps/<name>"`` / ``"scenes/<name>"`` -> the schema version that added the dataset; a field
 not listed is in every version (1 on). The reader requires only the fields every version has

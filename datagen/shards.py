@@ -104,7 +104,7 @@ def write_shard(directory: Path, cfg: DatagenConfig, spec: ShardSpec, result: Sh
         f.attrs["n_grasps"] = np.int64(spec.n_grasps)
         for gname, fields, data in (
             ("scenes", schema.SCENE_FIELDS, result.scenes),
-            ("grasps", schema.GRASP_FIELDS, result.grasps),
+            ("grasps", schema.grasp_fields(cfg.sampling.scheme), result.grasps),
         ):
             g = f.create_group(gname)
             n = len(spec.scenes) if gname == "scenes" else spec.n_grasps
@@ -156,7 +156,7 @@ def check_shard(path: Path, cfg: DatagenConfig, spec: ShardSpec) -> np.ndarray:
                 raise bad("it was made with another config")
             for gname, fields, n in (
                 ("scenes", schema.SCENE_FIELDS, len(spec.scenes)),
-                ("grasps", schema.GRASP_FIELDS, spec.n_grasps),
+                ("grasps", schema.grasp_fields(cfg.sampling.scheme), spec.n_grasps),
             ):
                 for name, (_, shape) in fields.items():
                     ds = f.get(f"{gname}/{name}")
@@ -164,7 +164,10 @@ def check_shard(path: Path, cfg: DatagenConfig, spec: ShardSpec) -> np.ndarray:
                         raise bad(
                             f"/{gname}/{name} is missing or has shape {None if ds is None else ds.shape}, expected {(n, *shape)}"
                         )
-            for gname, fields in (("scenes", schema.SCENE_FIELDS), ("grasps", schema.GRASP_FIELDS)):
+            for gname, fields in (
+                ("scenes", schema.SCENE_FIELDS),
+                ("grasps", schema.grasp_fields(cfg.sampling.scheme)),
+            ):
                 for name in fields:  # read every chunk: a truncated or damaged file fails here
                     f[f"{gname}/{name}"][()]
             cls = f["grasps/class"][()]
@@ -215,7 +218,7 @@ def _merge_into(part: Path, cfg: DatagenConfig, specs: list[ShardSpec], director
         _root_attrs(f, cfg, complete=False)
         sc, gr = f.create_group("scenes"), f.create_group("grasps")
         _create(sc, schema.SCENE_FIELDS, cfg.n_scenes)
-        _create(gr, schema.GRASP_FIELDS, cfg.n_grasps)
+        _create(gr, schema.grasp_fields(cfg.sampling.scheme), cfg.n_grasps)
         for spec in specs:
             s0, g0 = spec.first_scene, spec.first_grasp
             s1, g1 = s0 + len(spec.scenes), g0 + spec.n_grasps
@@ -224,7 +227,7 @@ def _merge_into(part: Path, cfg: DatagenConfig, specs: list[ShardSpec], director
                 with h5py.File(path, "r") as sh:
                     for name in schema.SCENE_FIELDS:
                         sc[name][s0:s1] = _read(sh[f"scenes/{name}"], schema.SCENE_FIELDS[name][0])
-                    for name, (dtype, _) in schema.GRASP_FIELDS.items():
+                    for name, (dtype, _) in schema.grasp_fields(cfg.sampling.scheme).items():
                         data = _read(sh[f"grasps/{name}"], dtype)
                         if name == "scene_index":
                             data = data + np.int32(s0)

@@ -19,7 +19,13 @@ from bayesgrasp.core.errors import InputError, SimulationError
 from bayesgrasp.datagen import schema
 from bayesgrasp.datagen.config import DatagenConfig
 from bayesgrasp.datagen.plan import SceneSpec, ShardSpec
-from bayesgrasp.datagen.sampling import object_frame, sample_authors_grasps, sample_grasps, sample_window_grasps
+from bayesgrasp.datagen.sampling import (
+    object_frame,
+    sample_authors_grasps,
+    sample_dense_grasps,
+    sample_grasps,
+    sample_window_grasps,
+)
 
 MAX_CACHED_CELLS = 16
 """Compiled cells a worker keeps (object combinations; least recently used dropped)."""
@@ -118,7 +124,7 @@ class ShardWorker:
         cam = cfg.cell.camera
         scenes = schema.empty_rows(schema.SCENE_FIELDS, len(spec.scenes))
         scenes["object_poses"][:] = np.nan
-        grasps = schema.empty_rows(schema.GRASP_FIELDS, spec.n_grasps)
+        grasps = schema.empty_rows(schema.grasp_fields(cfg.sampling.scheme), spec.n_grasps)
         row, failed = 0, 0
         for j, sc in enumerate(spec.scenes):
             cell = self._cell(sc.object_names)
@@ -135,6 +141,12 @@ class ShardWorker:
                         cam.width_px,
                         cam.height_px,
                     )
+                elif cfg.sampling.scheme == "dense":
+                    uva, window, candidate = sample_dense_grasps(
+                        scene.object_mask, 1, sc.n_grasps, sc.grasp_rng(cfg.seed)
+                    )
+                    grasps["window"][row : row + sc.n_grasps] = window
+                    grasps["candidate"][row : row + sc.n_grasps] = candidate
                 elif cfg.sampling.scheme == "windows":
                     uva = sample_window_grasps(
                         scene.object_mask,

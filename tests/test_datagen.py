@@ -123,8 +123,12 @@ def test_file_matches_the_documented_schema(base):
         assert f.attrs["image_width_px"] == 400 and f.attrs["image_height_px"] == 300
         assert json.loads(f.attrs["config_json"]) == CFG.to_dict()
         assert set(json.loads(f.attrs["package_versions_json"])) >= {"mujoco", "numpy", "h5py", "bayesgrasp"}
+        optional = [(n, t) for n, t in tables["/grasps"] if f"grasps/{n}" in schema.OPTIONAL_FIELDS]
+        assert {n: t.split(" |")[0].split(". ")[0] for n, t in optional} == {
+            n: f"(N,) {np.dtype(d).name}" for n, (d, _) in schema.DENSE_GRASP_FIELDS.items()
+        }  # the dense sampler's datasets, documented (tests/test_dense_windows.py writes them)
         for group, size in (("/scenes", n_s), ("/grasps", n_g)):
-            rows = tables[group]
+            rows = [r for r in tables[group] if r not in optional]
             assert {n for n, _ in rows} == set(f[group]), group
             for name, typ in rows:
                 ds = f[f"{group}/{name}"]

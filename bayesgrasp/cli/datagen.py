@@ -77,11 +77,13 @@ def configure(p: argparse.ArgumentParser) -> None:
     add_world_arg(p)
     p.add_argument(
         "--sampler",
-        choices=("text", "authors", "windows"),
+        choices=("text", "authors", "windows", "dense"),
         default=None,
         help="the grasp sampler (default: the world's; datagen/sampling.py): text (ours, along and across the "
         "object), authors (their data collection's), windows (where the policy looks: 70 %% candidates of the "
-        "object's GRE windows, jittered, 30 %% the authors')",
+        "object's GRE windows, jittered, 30 %% the authors'), dense (every one of the 54 candidates of a GRE "
+        "window of the object, the window recorded per grasp; --grasps-per-scene and --grasps-per-object "
+        "multiples of 54)",
     )
     g = p.add_argument_group("user meshes (datagen.config.MeshSpec; see below)")
     g.add_argument(

@@ -33,6 +33,7 @@ import torch
 from torch.utils.data import Dataset, Subset
 
 from bayesgrasp import __version__
+from bayesgrasp.core.errors import InputError
 from bayesgrasp.core.outputs import atomic_write_text
 from bayesgrasp.learning import networks, vpt
 from bayesgrasp.learning.checkpoints import (
@@ -96,6 +97,39 @@ def materialise(ds: Dataset, first: int | None = None) -> tuple[torch.Tensor, to
     return torch.from_numpy(np.ascontiguousarray(images.transpose(0, 3, 1, 2))), torch.from_numpy(
         labels.astype(np.int64)
     )
+
+
+def sample_groups(ds: Dataset) -> np.ndarray:
+    """(N,) int64 dense-window group of every sample of ``ds`` (``VPTData.window_groups``; -1 for
+    a sample of none, every sample of a dataset that is not a patch dataset of a dense file)."""
+    base, idx = (ds.dataset, np.asarray(ds.indices, dtype=np.int64)) if isinstance(ds, Subset) else (ds, None)
+    idx = np.arange(len(base)) if idx is None else idx
+    if not hasattr(base, "data") or not hasattr(base, "indices"):  # windows (GRE): no groups
+        return np.full(len(idx), -1, dtype=np.int64)
+    return base.data.window_groups()[np.asarray(base.indices)[idx]]
+
+
+def informative_windows(groups: np.ndarray, labels: np.ndarray) -> list[torch.Tensor]:
+    """The sample indices of each dense window (``groups`` >= 0) that holds a label-1 and a
+    label-0 candidate (a window of one label has nothing to rank), in group order."""
+    out = []
+    for g in np.unique(groups[groups >= 0]):
+        members = np.flatnonzero(groups == g)
+        y = labels[members]
+        if y.any() and not y.all():
+            out.append(torch.from_numpy(members))
+    return out
+
+
+def window_loss(logits: torch.Tensor, labels: torch.Tensor, sizes: list[int]) -> torch.Tensor:
+    """Mean over windows of -log sum_{label 1} softmax(s)_i, s the log-odds of label 1 of a
+    window's candidates (``logits`` (sum(sizes), 2), ``labels`` the same rows, ``sizes`` the
+    candidates per window, in order): small when the network ranks a right candidate first."""
+    s = logits[:, 1] - logits[:, 0]
+    losses = []
+    for s_w, y_w in zip(torch.split(s, sizes), torch.split(labels, sizes)):
+        losses.append(torch.logsumexp(s_w, 0) - torch.logsumexp(s_w[y_w == 1], 0))
+    return torch.stack(losses).mean()
 
 
 def class_weights(labels: torch.Tensor) -> torch.Tensor:
@@ -226,6 +260,15 @@ def fit(
         weight = None
         if cfg.class_weighting:
             weight = class_weights(y_tr).to(cfg.device)
+        windows: list[torch.Tensor] = []
+        if cfg.window_loss_weight:
+            windows = informative_windows(sample_groups(train_ds), y_tr.numpy())
+            if not windows:
+                raise InputError(
+                    "window_loss_weight needs dense windows in the training set (a dataset of datagen --sampler "
+                    "dense) with a label-1 and a label-0 candidate; this training set has none"
+                )
+        n_windows_seen = 0
         opt = torch.optim.SGD(model.parameters(), lr=cfg.lr, momentum=cfg.momentum, weight_decay=cfg.weight_decay)
         n_train, bs = len(y_tr), cfg.batch_size
         bar = tqdm(range(1, cfg.epochs + 1), desc=desc or f"train {model_kind}", unit="epoch", disable=not progress)
@@ -234,13 +277,28 @@ def fit(
             model.train()
             loss_sum, correct, seen = 0.0, 0, 0
             order = torch.randperm(n_train, generator=gen)
+            win_order = torch.randperm(len(windows), generator=gen) if windows else None
             for i in range(0, n_train, bs):
                 idx = order[i : i + bs]
                 if len(idx) < 2 and n_train > 1:  # batch norm needs 2
                     continue
                 x, y = as_float(x_tr[idx], cfg.device), y_tr[idx].to(cfg.device)
-                logits = model(x)
-                loss = torch.nn.functional.cross_entropy(logits, y, weight=weight)
+                if windows:  # one forward pass for the batch and this step's windows (one set of BN statistics)
+                    picked = [
+                        windows[int(win_order[(n_windows_seen + j) % len(windows)])]
+                        for j in range(cfg.windows_per_step)
+                    ]
+                    n_windows_seen += cfg.windows_per_step
+                    w_idx = torch.cat(picked)
+                    out = model(torch.cat([x, as_float(x_tr[w_idx], cfg.device)]))
+                    logits = out[: len(idx)]
+                    loss = torch.nn.functional.cross_entropy(logits, y, weight=weight)
+                    loss = loss + cfg.window_loss_weight * window_loss(
+                        out[len(idx) :], y_tr[w_idx].to(cfg.device), [len(m) for m in picked]
+                    )
+                else:
+                    logits = model(x)
+                    loss = torch.nn.functional.cross_entropy(logits, y, weight=weight)
                 opt.zero_grad()
                 loss.backward()
                 opt.step()

@@ -3,7 +3,8 @@
 Without ``holdout_object`` (known-object accuracy, paper Sec. V.B) the dataset is split at random
 (``cfg.seed``) by grasp for patch models and by scene for the GRE (its samples are the windows of
 a scene, which share the scene's objects and lighting); both 180-degree copies of a grasp or scene
-fall on the same side. With ``holdout_object`` (leave-one-object-out) the test set is every grasp
+fall on the same side, and so do the 54 candidates of a dense window (``VPTData.window_split_ids``:
+a loss over a window's candidates needs them all in the training set). With ``holdout_object`` (leave-one-object-out) the test set is every grasp
 on that object (every window showing it, for the GRE) and the training set keeps only samples
 whose image does not show a single pixel of it, so the network never sees it.
 
@@ -73,8 +74,9 @@ def make_splits(
         data = data.with_180_augmentation()
     n = cfg.input_px
     if mk.sample == "patch":
+        ids = data.window_split_ids()  # grasp_row, or a dense window's candidates together
         if holdout_object is None:
-            is_test = _split_ids(data.grasp_row, cfg.test_fraction, rng)
+            is_test = _split_ids(ids, cfg.test_fraction, rng)
             train_idx, test_idx = np.flatnonzero(~is_test), np.flatnonzero(is_test)
         else:
             is_test = aimed_at(data, holdout_object)
@@ -83,7 +85,7 @@ def make_splits(
                 [g for g in np.flatnonzero(~is_test) if not _patch_shows(data, int(g), holdout_object, cfg.patch_px)],
                 dtype=np.int64,
             )
-        is_val = _split_ids(data.grasp_row[train_idx], cfg.val_fraction, rng)
+        is_val = _split_ids(ids[train_idx], cfg.val_fraction, rng)
         val_idx, train_idx = train_idx[is_val], train_idx[~is_val]
         ch, cache = cfg.channels(kind), {}  # one cache of 4-channel scene images for the three sets
         sets = [

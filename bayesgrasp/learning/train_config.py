@@ -73,6 +73,13 @@ class TrainConfig:
         "patch networks (scg, vision): add the height above the table from the depth image as a fourth input "
         "channel (the paper uses RGB only)",
     )
+    window_loss_weight: float = _field(
+        0.0,
+        "patch networks: weight of a loss over the candidates of a dense window (datagen --sampler dense), "
+        "added to the per-grasp loss: -log of the softmax mass the network puts on the window's label-1 "
+        "candidates, so that a right candidate ranks first (0: off, the paper's training)",
+    )
+    windows_per_step: int = _field(2, "dense windows in each step's window loss (with --window-loss-weight)")
     max_train_samples: int | None = _field(None, "cap on training samples, a seeded random subset (default: all)")
     max_test_samples: int | None = _field(None, "cap on test samples, a seeded random subset (default: all)")
     seed: int = _field(0, "seed of the split, the initialisation and the batch order")
@@ -89,6 +96,12 @@ class TrainConfig:
         check_count("TrainConfig.patch_px", self.patch_px, 16, 400, "the global image is 400 x 300 px")
         check_count("TrainConfig.patience", self.patience, 0, MAX_EPOCHS)
         check_count("TrainConfig.min_epochs", self.min_epochs, 1, MAX_EPOCHS)
+        check_count(
+            "TrainConfig.windows_per_step", self.windows_per_step, 1, 64, "each window is 54 more patches a step"
+        )
+        w = self.window_loss_weight
+        if not (isinstance(w, (int, float)) and not isinstance(w, bool) and math.isfinite(w) and 0.0 <= w <= 100.0):
+            raise InputError(f"TrainConfig.window_loss_weight must be a number in [0, 100], got {w!r}")
         if not (isinstance(self.val_fraction, (int, float)) and 0.0 <= self.val_fraction < 1.0):
             raise InputError(f"TrainConfig.val_fraction must be in [0, 1), got {self.val_fraction!r}")
         if self.patience and not self.val_fraction:
@@ -152,6 +165,11 @@ class TrainConfig:
 
     def check_kind(self, kind: str) -> None:
         """InputError when this config cannot train a ``kind`` network."""
+        if self.window_loss_weight and kinds.model_kind(kind).sample != "patch":
+            raise InputError(
+                f"--window-loss-weight applies to the patch networks (scg, vision), not {kind!r}: "
+                "the GRE's samples are whole windows"
+            )
         if self.depth_channel and kinds.model_kind(kind).sample != "patch":
             raise InputError(
                 f"--depth-channel applies to the patch networks (scg, vision), not {kind!r}: "

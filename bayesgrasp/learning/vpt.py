@@ -35,6 +35,8 @@ log = logging.getLogger(__name__)
 
 _SCENE_KEYS = ("rgb", "object_mask", "object_names")
 _GRASP_KEYS = ("scene_index", "u_px", "v_px", "angle_deg", "score", "class", "object_name", "valid")
+WINDOW_SLOTS = 32
+"""More than the GRE grid's 20 windows: ``scene * WINDOW_SLOTS + window`` numbers a scene's windows."""
 
 
 def _readonly(a: np.ndarray) -> np.ndarray:
@@ -77,6 +79,11 @@ class VPTData:
     config_json: str = "{}"
     n_skipped: int = 0
     """Rows of the file's ``/grasps`` left out: ``valid`` false or non-finite values."""
+    window: np.ndarray | None = None
+    """(N,) int16 GRE window (``core.window_geometry.window_origins`` index) of each grasp of a
+    ``dense`` file (``datagen.sampling.sample_dense_grasps``: a scene's blocks of 54 are whole
+    windows), -1 for a grasp of none; None for a file of another sampler. A 180-degree copy keeps
+    its source's value (its candidates are the same grasps, rotated with the image)."""
 
     def __post_init__(self) -> None:
         s = self.rgb.shape[0]
@@ -89,7 +96,8 @@ class VPTData:
         if len(self.object_names) != s or self.scene_row.shape != (s,) or self.rotated.shape != (s,):
             raise InputError(f"per-scene arrays must have {s} rows")
         n = self.scene_index.shape[0]
-        for name in ("u_px", "v_px", "angle_deg", "score", "grasp_class", "object_name", "grasp_row"):
+        names = ("u_px", "v_px", "angle_deg", "score", "grasp_class", "object_name", "grasp_row")
+        for name in names + (("window",) if self.window is not None else ()):
             if getattr(self, name).shape != (n,):
                 raise InputError(f"{name} must have shape ({n},), got {getattr(self, name).shape}")
         if n and (self.scene_index.min() < 0 or self.scene_index.max() >= s):
@@ -118,6 +126,25 @@ class VPTData:
     def grasps(self) -> np.ndarray:
         """(N, 3) float64 rows (u, v, angle_deg)."""
         return np.stack([self.u_px, self.v_px, self.angle_deg], axis=1).astype(np.float64)
+
+    def window_groups(self) -> np.ndarray:
+        """(N,) int64: the same number for the grasps of one dense window in one scene image (a
+        180-degree copy is another image, so another group), -1 for a grasp of none (every grasp
+        of a file without ``window``): what a loss over a window's candidates groups by."""
+        if self.window is None:
+            return np.full(self.n_grasps, -1, dtype=np.int64)
+        w = self.window.astype(np.int64)
+        return np.where(w >= 0, self.scene_index * WINDOW_SLOTS + w, -1)
+
+    def window_split_ids(self) -> np.ndarray:
+        """(N,) int64 ids that a split by id keeps together: a dense window's candidates and their
+        180-degree copies share one (the file's scene row and the window), every other grasp its
+        file row (``grasp_row``, as before: both copies of a grasp together)."""
+        if self.window is None:
+            return self.grasp_row.astype(np.int64)
+        w = self.window.astype(np.int64)
+        offset = int(self.grasp_row.max(initial=-1)) + 1
+        return np.where(w >= 0, offset + self.scene_row[self.scene_index] * WINDOW_SLOTS + w, self.grasp_row)
 
     def objects(self) -> tuple[str, ...]:
         """Sorted names of the objects grasped in this dataset."""
@@ -158,6 +185,7 @@ class VPTData:
             grasp_class=self.grasp_class[keep_g],
             object_name=self.object_name[keep_g],
             grasp_row=self.grasp_row[keep_g],
+            window=None if self.window is None else self.window[keep_g],
         )
 
     def rotated_180(self) -> VPTData:
@@ -197,6 +225,7 @@ class VPTData:
             grasp_class=cat(self.grasp_class, r.grasp_class),
             object_name=cat(self.object_name, r.object_name),
             grasp_row=cat(self.grasp_row, r.grasp_row),
+            window=cat(self.window, r.window),
         )
 
 
@@ -235,6 +264,7 @@ def load_vpt(path: str | Path, *, with_depth: bool = False, allow_incomplete: bo
         except (json.JSONDecodeError, TypeError) as exc:
             raise InputError(f"{path}: /scenes/object_names must hold JSON lists of names: {exc}") from None
         g = {k: f.read(f"grasps/{k}") for k in _GRASP_KEYS}
+        window = np.asarray(f.read("grasps/window"), dtype=np.int16) if "grasps/window" in f.fields else None
         header = f
         world = str(f.attr("world", "text") or "text")
     n = len(g["scene_index"])
@@ -266,6 +296,7 @@ def load_vpt(path: str | Path, *, with_depth: bool = False, allow_incomplete: bo
         grasp_class=np.asarray(g["class"], dtype=np.int8)[keep],
         object_name=_str_array(g["object_name"])[keep],
         grasp_row=np.flatnonzero(keep).astype(np.int64),
+        window=None if window is None else window[keep],
         schema_version=header.schema_version,
         seed=header.seed,
         created_by=header.created_by,
