@@ -154,3 +154,28 @@ def test_training_with_the_window_loss_changes_the_network_and_needs_dense_windo
         training.train(no_windows, "scg", dataclasses.replace(cfg, window_loss_weight=1.0), tmp_path / "x")
     with pytest.raises(InputError, match="applies to the patch networks"):
         training.train(data, "gre", dataclasses.replace(cfg, window_loss_weight=1.0), tmp_path / "y")
+
+
+def test_train_takes_a_dense_file_beside_another_and_refuses_two_worlds(dense_file, tmp_path, capsys):
+    from bayesgrasp.cli import main
+
+    cfg = DatagenConfig.in_world("paper", objects=("screw",), grasps_per_object=4, grasps_per_scene=2, seed=1)
+    plain = tmp_path / "plain.h5"
+    generate(cfg, plain, RunOptions(workers=1, progress=False))
+    a, b = vpt.load_vpt(plain), vpt.load_vpt(dense_file)
+    both = a.concatenate(b)
+    assert (both.n_scenes, both.n_grasps) == (a.n_scenes + b.n_scenes, a.n_grasps + b.n_grasps)
+    np.testing.assert_array_equal(both.window, np.concatenate([np.full(a.n_grasps, -1), b.window]))
+    np.testing.assert_array_equal(both.rgb[both.scene_index[a.n_grasps :]], b.rgb[b.scene_index])
+    assert len(np.unique(both.grasp_row)) == both.n_grasps and len(np.unique(both.scene_row)) == both.n_scenes
+    assert (both.window_groups()[: a.n_grasps] == -1).all() and len(set(both.window_groups()[a.n_grasps :])) == 1
+    args = ["train", "--data", str(plain), "--add-data", str(dense_file), "--model", "scg", "--quick"]
+    args += ["--epochs", "1", "--min-epochs", "1", "--window-loss-weight", "1", "--no-progress"]
+    assert main([*args, "--out", str(tmp_path / "run")]) == 0
+    out = capsys.readouterr().out
+    assert f"data: {plain} + {dense_file}: {both.n_scenes} scenes, {both.n_grasps} valid grasps" in out
+    text = DatagenConfig.in_world("text", objects=("screw",), grasps_per_object=2, grasps_per_scene=2, seed=1)
+    other = tmp_path / "text.h5"
+    generate(text, other, RunOptions(workers=1, progress=False))
+    assert main(["train", "--data", str(other), "--add-data", str(dense_file), "--model", "scg", "--out", "x"]) == 2
+    assert "two worlds: 'text' and 'paper'" in capsys.readouterr().err

@@ -8,6 +8,7 @@ import sys
 
 from bayesgrasp.cli.train import (
     add_data_args,
+    add_more_data_arg,
     add_train_config_args,
     check_init_from,
     check_weights,
@@ -46,6 +47,7 @@ examples:
 def configure(p: argparse.ArgumentParser) -> None:
     """Add the ``eval`` options to its parser."""
     add_data_args(p, model_default="scg")
+    add_more_data_arg(p)
     h = p.add_mutually_exclusive_group()
     h.add_argument(
         "--holdout",
@@ -98,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(doc))
     else:
-        print(f"data: {args.data}: {data.n_scenes} scenes, {data.n_grasps} valid grasps")
+        print(f"data: {' + '.join([args.data, *args.add_data])}: {data.n_scenes} scenes, {data.n_grasps} valid grasps")
         print(f"config: arch {cfg.arch}, {cfg.epochs} epochs, seed {cfg.seed}; weights: {doc['weights_source']}")
         print(report.format_table())
         print(f"wrote {out / 'report.json'}")

@@ -7,6 +7,7 @@ so the config stays the one place that defines them; ``bayesgrasp eval`` shares 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -169,7 +170,10 @@ def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
     n_test = n - n_train if r.max_test_samples is None else min(n - n_train, r.max_test_samples)
     a = kinds.arch(r.arch)
     per_sample_s = CPU_S_PER_SAMPLE_EPOCH[a.backbones[kind]] * (r.input_px / a.input_px) ** 2
-    s = per_sample_s * r.epochs * (n_train + 0.3 * n_test) * n_trainings
+    # the window loss passes windows_per_step x 54 more patches through the network each step
+    steps = math.ceil(n_train / r.batch_size) if r.window_loss_weight else 0
+    extra = steps * r.windows_per_step * 54
+    s = per_sample_s * r.epochs * (n_train + extra + 0.3 * n_test) * n_trainings
     where = "on CPU (2 cores)" if r.device == "cpu" else f"on CPU; {r.device} is faster"
     runs = f"{n_trainings} trainings x " if n_trainings > 1 else ""
     when = f"about {s / 3600:.1f} h" if s >= 5400 else f"about {max(1, round(s / 60))} min"
@@ -202,15 +206,32 @@ def load_data(args: argparse.Namespace, cfg):
     (InputError when the file has none)."""
     from bayesgrasp.learning import vpt
 
-    data = vpt.load_vpt(args.data, allow_incomplete=args.allow_incomplete, with_depth=cfg.depth_channel)
-    if cfg.depth_channel and data.depth is None:
-        raise InputError(f"--depth-channel: {args.data} has no depth images (/scenes/depth)")
+    files = [args.data, *getattr(args, "add_data", [])]
+    data = None
+    for path in files:
+        part = vpt.load_vpt(path, allow_incomplete=args.allow_incomplete, with_depth=cfg.depth_channel)
+        if cfg.depth_channel and part.depth is None:
+            raise InputError(f"--depth-channel: {path} has no depth images (/scenes/depth)")
+        data = part if data is None else data.concatenate(part)
     return data
+
+
+def add_more_data_arg(p: argparse.ArgumentParser) -> None:
+    """``--add-data``: more VPT files trained on with ``--data`` (``VPTData.concatenate``)."""
+    p.add_argument(
+        "--add-data",
+        action="append",
+        default=[],
+        metavar="PATH",
+        help="train on this VPT file's grasps too, after --data's (the same world; e.g. a dense-windows "
+        "dataset beside the paper's); repeatable",
+    )
 
 
 def configure(p: argparse.ArgumentParser) -> None:
     """Add the ``train`` options to its parser."""
     add_data_args(p, model_default=None)
+    add_more_data_arg(p)
     p.add_argument(
         "--holdout",
         metavar="OBJECT",
@@ -246,7 +267,8 @@ def run(args: argparse.Namespace) -> int:
             f"--holdout {args.holdout!r} is not an object of {args.data}; valid: {', '.join(data.objects()) or '(none)'}"
         )
     print(
-        f"data: {args.data}: {data.n_scenes} scenes, {data.n_grasps} valid grasps, objects: {', '.join(data.objects())}"
+        f"data: {' + '.join([args.data, *args.add_data])}: {data.n_scenes} scenes, {data.n_grasps} valid grasps, "
+        f"objects: {', '.join(data.objects())}"
     )
     print(f"estimate: {estimate_text(data, args.model, cfg)}", file=sys.stderr, flush=True)
     with staged_dir(out) as tmp:

@@ -188,6 +188,46 @@ class VPTData:
             window=None if self.window is None else self.window[keep_g],
         )
 
+    def concatenate(self, other: VPTData) -> VPTData:
+        """This dataset followed by ``other`` (``bayesgrasp train --add-data``): its scenes and
+        grasps renumbered after these (``scene_row`` and ``grasp_row`` offset past this dataset's,
+        so the splits keep treating every file row as its own), ``window`` -1 for the grasps of a
+        file without one. Both must be of one world and image size, without 180-degree copies
+        (concatenate first, augment after); the header fields are this dataset's."""
+        if other.world != self.world:
+            raise InputError(f"cannot train on datasets of two worlds: {self.world!r} and {other.world!r}")
+        if other.image_size != self.image_size:
+            raise InputError(f"cannot concatenate {self.image_size} px images with {other.image_size} px ones")
+        if self.rotated.any() or other.rotated.any():
+            raise InputError("concatenate the datasets before adding their 180-degree copies")
+        both = (self.depth is not None) and (other.depth is not None)
+        windows = None
+        if self.window is not None or other.window is not None:
+            windows = [
+                d.window if d.window is not None else np.full(d.n_grasps, -1, dtype=np.int16) for d in (self, other)
+            ]
+        row_s = int(self.scene_row.max(initial=-1)) + 1
+        row_g = int(self.grasp_row.max(initial=-1)) + 1
+        return dataclasses.replace(
+            self,
+            rgb=np.concatenate([self.rgb, other.rgb]),
+            depth=np.concatenate([self.depth, other.depth]) if both else None,
+            object_mask=np.concatenate([self.object_mask, other.object_mask]),
+            object_names=self.object_names + other.object_names,
+            scene_row=np.concatenate([self.scene_row, other.scene_row + row_s]),
+            rotated=np.concatenate([self.rotated, other.rotated]),
+            scene_index=np.concatenate([self.scene_index, other.scene_index + self.n_scenes]),
+            u_px=np.concatenate([self.u_px, other.u_px]),
+            v_px=np.concatenate([self.v_px, other.v_px]),
+            angle_deg=np.concatenate([self.angle_deg, other.angle_deg]),
+            score=np.concatenate([self.score, other.score]),
+            grasp_class=np.concatenate([self.grasp_class, other.grasp_class]),
+            object_name=np.concatenate([self.object_name, other.object_name]),
+            grasp_row=np.concatenate([self.grasp_row, other.grasp_row + row_g]),
+            window=None if windows is None else np.concatenate(windows),
+            n_skipped=self.n_skipped + other.n_skipped,
+        )
+
     def rotated_180(self) -> VPTData:
         """The 180-degree-rotated dataset: images rotated, ``u' = W-1-u``, ``v' = H-1-v``, angle kept."""
         w, h = self.image_size
