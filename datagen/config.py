@@ -286,8 +286,8 @@ class DatagenConfig:
             for name in ("grasps_per_scene", "grasps_per_object"):
                 if getattr(self, name) % 54:
                     raise InputError(
-                        f"the dense sampler simulates whole GRE windows of 54 candidates: {name} must be a "
-                        f"multiple of 54, got {getattr(self, name)}"
+                        f"{name} must be a multiple of 54 with the dense sampler (it simulates whole GRE windows "
+                        f"of 54 candidates), got {getattr(self, name)}"
                     )
         if not isinstance(self.cell, CellConfig):
             raise InputError(f"cell must be a sim.CellConfig, got {type(self.cell).__name__}")

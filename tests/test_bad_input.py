@@ -179,6 +179,13 @@ CASES = [
     ("metric-no-input", ["metric"], 2, "INPUT"),
     # ------------------------------------------------------------------ datagen
     ("datagen-no-objects", ["datagen", "--grasps-per-object", "2", "--out", "d.h5"], 2, "name the objects"),
+    (
+        "datagen-dense-part-window",
+        _datagen("--sampler", "dense", "--grasps-per-scene", "10"),
+        2,
+        "--grasps-per-scene must be a multiple of 54 with the dense sampler (it simulates whole GRE windows of 54 "
+        "candidates), got 10",
+    ),
     ("datagen-unknown-object", _datagen()[:2] + ["nope"] + _datagen()[3:], 2, "unknown object 'nope'"),
     ("datagen-duplicate", ["datagen", "--objects", "screw,screw", *_datagen()[3:]], 2, "screw, screw"),
     ("datagen-duplicate-set", ["datagen", "--objects", "known,screw", *_datagen()[3:]], 2, "must not repeat"),
@@ -394,6 +401,7 @@ CASES = [
     ),
     ("table1-set-empty", ["table1", "--policies", "random", "--sets", ",", "--out", "t1"], 2, "--sets"),
     ("table1-policy", ["table1", "--policies", "psychic", "--out", "t1"], 2, "unknown policy 'psychic'"),
+    ("table1-processes-zero", _table1("--processes", "0"), 2, "--processes must be an integer >= 1, got 0"),
     ("table1-learned-no-models", ["table1", "--policies", "bayesian", "--out", "t1"], 2, "need --models DIR"),
     (
         "table1-models-empty",

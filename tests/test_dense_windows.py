@@ -51,9 +51,13 @@ def test_each_block_of_54_is_every_candidate_of_one_of_the_objects_windows():
 def test_the_dense_config_needs_whole_windows():
     base = DatagenConfig.in_world("paper", objects=("screw",), grasps_per_object=54, grasps_per_scene=54)
     sampling = dataclasses.replace(base.sampling, scheme="dense")
-    with pytest.raises(InputError, match="grasps_per_scene must be a multiple of 54, got 10"):
+    with pytest.raises(
+        InputError, match=r"grasps_per_scene must be a multiple of 54 with the dense sampler .*, got 10"
+    ):
         dataclasses.replace(base, sampling=sampling, grasps_per_scene=10)
-    with pytest.raises(InputError, match="grasps_per_object must be a multiple of 54, got 60"):
+    with pytest.raises(
+        InputError, match=r"grasps_per_object must be a multiple of 54 with the dense sampler .*, got 60"
+    ):
         dataclasses.replace(base, sampling=sampling, grasps_per_object=60)
 
 

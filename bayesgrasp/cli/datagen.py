@@ -183,13 +183,16 @@ def run(args: argparse.Namespace) -> int:
     from bayesgrasp.datagen.config import DatagenConfig
 
     world = world_name(args)
-    cfg = data_opts.build(
-        args, base=lambda **kw: DatagenConfig.in_world(world, **kw), meshes=meshes, randomize=randomize, **extra
-    )
-    if args.sampler is not None:
+
+    def base(**kw):  # the world's config, then --sampler (inside build: a refusal names the flags)
         import dataclasses
 
-        cfg = dataclasses.replace(cfg, sampling=dataclasses.replace(cfg.sampling, scheme=args.sampler))
+        cfg = DatagenConfig.in_world(world, **kw)
+        if args.sampler is None:
+            return cfg
+        return dataclasses.replace(cfg, sampling=dataclasses.replace(cfg.sampling, scheme=args.sampler))
+
+    cfg = data_opts.build(args, base=base, meshes=meshes, randomize=randomize, **extra)
     opts = run_opts.build(args, base=RunOptions(workers=_cpu_count()))
     with OutputFolders() as folders:
         out = check_file(args.out, "--out", SUFFIXES, folders)
