@@ -45,17 +45,13 @@ def load_networks(models: str | Path, kinds) -> dict:
     return {k: load_checkpoint(f, kinds=(k,)) for k, f in checkpoint_files(models, kinds).items()}
 
 
-def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select: str) -> dict:
-    """{"vision_based"/"bayesian"/"bayesian_best": callable(rgb, rng, allowed_windows, depth) -> grasp} for the
-    learned policies in ``wanted``.
-
-    ``select``: the GRE window choice among positives ("random", as the paper, or
-    "most_confident"). InputError when a learned policy is wanted and ``models`` is None or lacks
-    a checkpoint it needs.
-    """
+def needed_checkpoints(models: str | Path | None, wanted: tuple[str, ...]) -> tuple[list[str], dict[str, Path]]:
+    """(the learned policies in ``wanted``, {network kind: checkpoint} they need), checked without
+    loading anything: InputError when a learned policy is wanted and ``models`` is None or lacks
+    a checkpoint it needs."""
     need = [p for p in wanted if p in RANKING_NETWORK]
     if not need:
-        return {}
+        return [], {}
     if models is None:
         raise InputError(
             f"policies {', '.join(need)} need --models DIR (gre/, scg/, vision/ with model.pt); "
@@ -66,7 +62,20 @@ def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select:
         | {RANKING_NETWORK[p] for p in need}
         | {SECOND_FACTOR_NETWORK[p] for p in need if p in SECOND_FACTOR_NETWORK}
     )
-    files = checkpoint_files(models, sorted(required))
+    return need, checkpoint_files(models, sorted(required))
+
+
+def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select: str) -> dict:
+    """{"vision_based"/"bayesian"/"bayesian_best": callable(rgb, rng, allowed_windows, depth) -> grasp} for the
+    learned policies in ``wanted``.
+
+    ``select``: the GRE window choice among positives ("random", as the paper, or
+    "most_confident"). InputError when a learned policy is wanted and ``models`` is None or lacks
+    a checkpoint it needs.
+    """
+    need, files = needed_checkpoints(models, wanted)
+    if not need:
+        return {}
     from bayesgrasp.policy import load_policy
 
     out = {}
@@ -90,3 +99,7 @@ class LearnedSource:
     def policies(self, wanted: tuple[str, ...]) -> dict:
         """``learned_policies(self.models, wanted, self.select)``."""
         return learned_policies(self.models, wanted, self.select)
+
+    def check(self, wanted: tuple[str, ...]) -> None:
+        """The checkpoints ``policies(wanted)`` would load are there (``needed_checkpoints``)."""
+        needed_checkpoints(self.models, wanted)

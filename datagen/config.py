@@ -283,8 +283,10 @@ class DatagenConfig:
         if not isinstance(self.sampling, SamplingConfig):
             raise InputError(f"sampling must be a SamplingConfig, got {type(self.sampling).__name__}")
         if self.sampling.scheme == "dense":  # whole windows of 54 candidates (datagen/sampling.py)
+            from bayesgrasp.core.window_geometry import CANDIDATES_PER_WINDOW
+
             for name in ("grasps_per_scene", "grasps_per_object"):
-                if getattr(self, name) % 54:
+                if getattr(self, name) % CANDIDATES_PER_WINDOW:
                     raise InputError(
                         f"{name} must be a multiple of 54 with the dense sampler (it simulates whole GRE windows "
                         f"of 54 candidates), got {getattr(self, name)}"

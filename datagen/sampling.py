@@ -249,11 +249,6 @@ def sample_window_grasps(
     return out
 
 
-CANDIDATES_PER_WINDOW = 54
-"""Candidates of a GRE window (3 x 3 positions x 6 angles, ``core.window_geometry``): a dense
-scene's grasps come in blocks of this many."""
-
-
 def sample_dense_grasps(
     mask: np.ndarray, label: int, k: int, rng: np.random.Generator
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -263,7 +258,12 @@ def sample_dense_grasps(
     ``k`` must be a multiple of 54; block ``b`` is window ``w[b]`` of a random permutation of the
     object's windows (repeated from its start when the scene asks for more blocks than the object
     has windows)."""
-    from bayesgrasp.core.window_geometry import target_windows, window_candidates, window_origins
+    from bayesgrasp.core.window_geometry import (
+        CANDIDATES_PER_WINDOW,
+        target_windows,
+        window_candidates,
+        window_origins,
+    )
 
     if k % CANDIDATES_PER_WINDOW:
         raise InputError(f"the dense sampler simulates whole windows: {k} grasps is not a multiple of 54")
@@ -274,7 +274,6 @@ def sample_dense_grasps(
     blocks = k // CANDIDATES_PER_WINDOW
     chosen = np.resize(rng.permutation(mine), blocks)
     uva = np.concatenate([window_candidates(tuple(all_origins[w])) for w in chosen]).astype(np.float32)
-    uva[:, 2] = np.where(uva[:, 2] >= 180.0, 0.0, uva[:, 2])
     window = np.repeat(chosen, CANDIDATES_PER_WINDOW).astype(np.int16)
     candidate = np.tile(np.arange(CANDIDATES_PER_WINDOW), blocks).astype(np.int8)
     return uva, window, candidate

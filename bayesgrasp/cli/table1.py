@@ -119,10 +119,8 @@ def run(args: argparse.Namespace) -> int:
     processes = default_processes() if args.processes is None else args.processes
     check_count("--processes", processes, 1, 64, "at most one process per object set is used")
     out = check_dir(args.out)
-    source = LearnedSource(args.models, args.select)
-    learned = source.policies(cfg.policies)  # checks the checkpoints first
-    if processes > 1 and len(cfg.sets) > 1:
-        learned = source  # each set's process loads its own
+    learned = LearnedSource(args.models, args.select)  # loaded where each set runs
+    learned.check(cfg.policies)  # the checkpoints, before anything else
     cfg = _with_models_world(cfg, args)
     extra = load_novel_meshes(args.novel_mesh) if args.novel_mesh else []
     result = run_table1(cfg, learned, extra, progress=not args.no_progress, processes=processes)

@@ -171,8 +171,10 @@ def estimate_text(data, kind: str, cfg, n_trainings: int = 1) -> str:
     a = kinds.arch(r.arch)
     per_sample_s = CPU_S_PER_SAMPLE_EPOCH[a.backbones[kind]] * (r.input_px / a.input_px) ** 2
     # the window loss passes windows_per_step x 54 more patches through the network each step
+    from bayesgrasp.core.window_geometry import CANDIDATES_PER_WINDOW
+
     steps = math.ceil(n_train / r.batch_size) if r.window_loss_weight else 0
-    extra = steps * r.windows_per_step * 54
+    extra = steps * r.windows_per_step * CANDIDATES_PER_WINDOW
     s = per_sample_s * r.epochs * (n_train + extra + 0.3 * n_test) * n_trainings
     where = "on CPU (2 cores)" if r.device == "cpu" else f"on CPU; {r.device} is faster"
     runs = f"{n_trainings} trainings x " if n_trainings > 1 else ""

@@ -31,6 +31,9 @@ GRID_OFFSETS_PX = (24.5, 49.5, 74.5)
 ANGLES_DEG = (0.0, 30.0, 60.0, 90.0, 120.0, 150.0)
 """Candidate finger-line angles [deg]; 6 angles cover the 180 deg of a symmetric gripper."""
 
+CANDIDATES_PER_WINDOW = len(GRID_OFFSETS_PX) ** 2 * len(ANGLES_DEG)
+"""Candidates of a window (3 x 3 positions x 6 angles = 54, ``window_candidates``)."""
+
 
 def axis_origins(length_px: int, window_px: int = WINDOW_PX, stride_px: int = 80) -> np.ndarray:
     """Window origins along one axis: multiples of the stride, the last clamped to the border.

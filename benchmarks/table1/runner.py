@@ -67,34 +67,29 @@ def run_table1(
 def _run_sets(
     config: Table1Config, sets: Sequence[str], learned, extra_novel: Sequence, progress: bool, nthread: int
 ) -> Table1Result:
-    """The sets ``sets`` of ``config`` in this process, trials (and, when given, torch's
-    intra-op work) on ``nthread`` threads (0: every CPU, torch as it is)."""
+    """The sets ``sets`` of ``config`` in this process, trials (and, when the networks are loaded,
+    torch's intra-op work) on ``nthread`` threads (0: every CPU, torch as it is)."""
+    import contextlib
     import sys
 
     if learned is not None and not isinstance(learned, dict):  # a LearnedSource
         learned = learned.policies(config.policies)
     policies = make_policies(config, learned)
-    torch = sys.modules.get("torch") if nthread else None  # loaded with the networks, if any
-    before = torch.get_num_threads() if torch else 0
-    if torch:
-        torch.set_num_threads(nthread)
-    try:
-        return _run_sets_with(config, sets, policies, extra_novel, progress, nthread)
-    finally:
-        if torch:
-            torch.set_num_threads(before)
+    threads = contextlib.nullcontext()
+    if nthread and "torch" in sys.modules:  # loaded with the networks (a reference-only run never loads it)
+        from bayesgrasp.learning.device import torch_threads
 
-
-def _run_sets_with(config, sets, policies, extra_novel, progress, nthread) -> Table1Result:
+        threads = torch_threads(nthread)
     result = Table1Result(config)
     set_seeds = dict(zip(SETS, set_seed_sequences(config.seed)))
-    for set_name in sets:
-        groups = set_objects(set_name, extra_novel)
-        result.objects[set_name] = tuple(o.name for g in groups for o in g)
-        settled = 0
-        for gi, (objs, gseed) in enumerate(zip(groups, set_seeds[set_name].spawn(len(groups)))):
-            settled = _run_group(config, policies, result, set_name, gi, objs, gseed, settled, progress, nthread)
-        result.scenes_used[set_name] = settled
+    with threads:
+        for set_name in sets:
+            groups = set_objects(set_name, extra_novel)
+            result.objects[set_name] = tuple(o.name for g in groups for o in g)
+            settled = 0
+            for gi, (objs, gseed) in enumerate(zip(groups, set_seeds[set_name].spawn(len(groups)))):
+                settled = _run_group(config, policies, result, set_name, gi, objs, gseed, settled, progress, nthread)
+            result.scenes_used[set_name] = settled
     return result
 
 
