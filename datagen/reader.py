@@ -45,10 +45,7 @@ GROUPS = ("scenes", "grasps")
 def _schema_fields() -> dict[str, tuple[object, tuple[int, ...]]]:
     """``"group/name"`` -> (dtype, row shape) of every dataset the schema defines."""
     out = {}
-    for group, fields in (
-        ("scenes", schema.SCENE_FIELDS),
-        ("grasps", {**schema.GRASP_FIELDS, **schema.DENSE_GRASP_FIELDS}),
-    ):
+    for group, fields in (("scenes", schema.SCENE_FIELDS), ("grasps", schema.ALL_GRASP_FIELDS)):
         for name, spec in fields.items():
             out[f"{group}/{name}"] = spec
     return out

@@ -61,10 +61,14 @@ OPTIONAL_FIELDS = tuple(f"grasps/{name}" for name in DENSE_GRASP_FIELDS)
 """``"group/name"`` of the datasets a file of any version may lack (written by one sampler)."""
 
 
+ALL_GRASP_FIELDS = {**GRASP_FIELDS, **DENSE_GRASP_FIELDS}
+"""Every ``/grasps`` dataset the schema defines, the optional ones included (what a reader knows)."""
+
+
 def grasp_fields(scheme: str) -> dict[str, tuple[object, tuple[int, ...]]]:
     """The ``/grasps`` datasets a file of sampler ``scheme`` holds: ``GRASP_FIELDS``, and
     ``DENSE_GRASP_FIELDS`` for the ``dense`` sampler."""
-    return {**GRASP_FIELDS, **DENSE_GRASP_FIELDS} if scheme == "dense" else dict(GRASP_FIELDS)
+    return dict(ALL_GRASP_FIELDS) if scheme == "dense" else dict(GRASP_FIELDS)
 
 
 FIELD_SINCE: dict[str, int] = {"grasps/pad_channels": 2, "grasps/randomization": 2}
