@@ -344,13 +344,24 @@ def test_sigterm_to_datagen_stops_its_workers_and_keeps_the_shards(tmp_path):
     assert not alive, f"processes of the run outlived it: {alive}"
 
 
+def _semaphores() -> set[str]:
+    """The named POSIX semaphores multiprocessing has made on this machine (``/dev/shm/sem.mp-*``)."""
+    return {f.name for f in Path("/dev/shm").glob("sem.mp-*")}
+
+
 def test_sigterm_to_table1_stops_the_process_of_its_other_set(tmp_path):
     """``table1 --processes 2`` runs the novel set in a spawned process: ``kill PID`` reaches the
-    parent alone, which must end that process too and write nothing."""
+    parent alone, which must end that process too, write nothing and leave nothing behind. The
+    signal is sent once that process is inside its set (its progress lock, a named semaphore,
+    exists): killed outright there, it would leave the semaphore for the resource tracker to
+    report on the terminal."""
+    before = _semaphores()
     args = ["table1", "--policies", "heuristic", "--attempts", "3", "--processes", "2", "--no-progress"]
     proc, _ = _bayesgrasp_at(
         "bayesgrasp.benchmarks.table1.runner", "scene_attempts", True, *args, "--out", "t1", cwd=tmp_path
     )
+    at_mark = _semaphores()
+    _wait_for(lambda: bool(_semaphores() - at_mark), proc, 120)
     rc, _, err = _interrupt(proc, group=False, sig=signal.SIGTERM)
     assert rc == 143, err
     assert (
@@ -361,6 +372,7 @@ def test_sigterm_to_table1_stops_the_process_of_its_other_set(tmp_path):
     alive = _alive_in_group(proc.pid)
     assert not alive, f"processes of the run outlived it: {alive}"
     assert not (tmp_path / "t1").exists()
+    assert not _semaphores() - before, "the run left named semaphores behind"
 
 
 def test_ctrl_c_in_train_writes_nothing(tmp_path):

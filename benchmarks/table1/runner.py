@@ -152,7 +152,14 @@ def _run_sets_in_processes(
 
 
 def _set_process(results, config: Table1Config, set_name: str, learned, extra_novel, progress, nthread) -> None:
-    """A spawned process's work: one set, its result (or its error) on ``results``."""
+    """A spawned process's work: one set, its result (or its error) on ``results``. The parent
+    ends it with SIGTERM (``_run_sets_in_processes``); that signal exits it through SystemExit, so
+    multiprocessing's exit handlers release what the process made (tqdm's lock is a named
+    semaphore: killed outright, it would be reported leaked on the terminal)."""
+    import signal
+    import sys
+
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
     try:
         part = _run_sets(config, (set_name,), learned, extra_novel, progress, nthread)
         results.put((set_name, None, part))
