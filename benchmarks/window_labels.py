@@ -1,20 +1,22 @@
 """What labelling a window's 54 candidates costs when only what the label needs is simulated
 (issue 22): the candidates of one GRE window (9 positions x 6 angles, ``learning.patches``) on a
-five-object scene, simulated twice in one run, with every trial run to the end of the protocol
-and with the trials that closed on nothing stopped at their close read
-(``ProtocolConfig.stop_empty_close``). Their records must be identical (tactile image, pad
-channels, truth, validity: the labels); the time ratio is the saving.
+five-object scene, simulated three times in one run: every trial run to the end of the protocol
+(``full``); the trials that closed on nothing stopped at their close read (``close``,
+``ProtocolConfig.stop_empty_close``); and those too whose hand is empty with the scene at rest at
+a later read (``hand``, ``ProtocolConfig.stop_empty_hand``, the default). The records of both
+stopping passes must be the full trials' (tactile image, pad channels, truth, validity: the
+labels); the time ratios are the savings.
 
 Scenes come from the candidate-ceiling seed domain (``core.seeds``), never a dataset's or Table
 I's; the window is the first window of a random target (as Bayesian Grasp's windows are chosen
-among the target's, ``learning.windows.target_windows``). Both passes run every candidate of a
-scene in one batch on the same threads; the order of the passes alternates between scenes, so
-that a machine that speeds up or slows down during the run favours neither.
+among the target's, ``learning.windows.target_windows``). Every pass runs every candidate of a
+scene in one batch on the same threads; the order of the passes rotates from scene to scene, so
+that a machine that speeds up or slows down during the run favours none.
 
     python -m bayesgrasp.benchmarks.window_labels --world paper --scenes 4 --out results/window_labels
 
 Writes ``window_labels.json`` (per scene: seconds of each pass, candidates stopped, records equal;
-the totals and the ratio; the config and seed) in OUT.
+the totals and the ratios; the config and seed) in OUT.
 """
 
 from __future__ import annotations
@@ -39,7 +41,7 @@ def _same(a, b) -> bool:
 
 
 def run(world: str, n_scenes: int, seed: int, nthread: int = 0, progress: bool = True) -> dict:
-    """Per scene: both passes' seconds, candidates stopped early, records identical."""
+    """Per scene: each pass's seconds; of each stopping pass, candidates stopped early and records identical."""
     from tqdm.auto import tqdm
 
     from bayesgrasp.core.seeds import CANDIDATE_CEILING, domain_seed_sequence
@@ -51,54 +53,72 @@ def run(world: str, n_scenes: int, seed: int, nthread: int = 0, progress: bool =
 
     base = get_world(world).cell
     cells = {
-        stop: Cell(
+        name: Cell(
             [get_object(n) for n in KNOWN],
-            dataclasses.replace(base, protocol=dataclasses.replace(base.protocol, stop_empty_close=stop)),
+            dataclasses.replace(
+                base,
+                protocol=dataclasses.replace(base.protocol, stop_empty_close=close, stop_empty_hand=hand),
+            ),
         )
-        for stop in (False, True)
+        for name, (close, hand) in PASSES.items()
     }
     rows = []
     seqs = domain_seed_sequence(CANDIDATE_CEILING, seed).spawn(n_scenes)
     for s, ss in enumerate(tqdm(seqs, desc="window_labels", unit="scene", disable=not progress)):
         scene_seed, pick_seed, trial_seed = (int(x.generate_state(1)[0]) for x in ss.spawn(3))
-        scenes = {stop: cell.new_scene(scene_seed) for stop, cell in cells.items()}
+        scenes = {name: cell.new_scene(scene_seed) for name, cell in cells.items()}
         rng = np.random.default_rng(pick_seed)
         target = int(rng.integers(len(KNOWN)))
-        mask = scenes[True].object_mask
+        mask = scenes["full"].object_mask
         origin = window_origins(mask.shape[1], mask.shape[0])[int(np.flatnonzero(target_windows(mask, target))[0])]
         grasps = [Grasp(*g) for g in window_candidates(tuple(origin))]
         seconds, recs = {}, {}
-        for stop in (False, True) if s % 2 == 0 else (True, False):
+        order = list(PASSES)
+        for name in order[s % 3 :] + order[: s % 3]:
             t0 = time.perf_counter()
-            recs[stop] = cells[stop].run_trials(
-                [scenes[stop]] * len(grasps), grasps, [trial_seed] * len(grasps), nthread=nthread
+            recs[name] = cells[name].run_trials(
+                [scenes[name]] * len(grasps), grasps, [trial_seed] * len(grasps), nthread=nthread
             )
-            seconds[stop] = time.perf_counter() - t0
-        rows.append(
-            {
-                "scene_seed": scene_seed,
-                "target": KNOWN[target],
-                "window_origin_px": [int(x) for x in origin],
-                "seconds_full": seconds[False],
-                "seconds_stopped": seconds[True],
-                "stopped": int(sum(a.n_steps > b.n_steps for a, b in zip(recs[False], recs[True]))),
-                "identical": int(sum(_same(a, b) for a, b in zip(recs[False], recs[True]))),
-                "candidates": len(grasps),
-            }
-        )
-    full = sum(r["seconds_full"] for r in rows)
-    short = sum(r["seconds_stopped"] for r in rows)
-    return {
-        "world": world,
-        "seed": seed,
-        "scenes": rows,
-        "seconds_full": full,
-        "seconds_stopped": short,
-        "ratio": short / full if full else float("nan"),
-        "candidates": sum(r["candidates"] for r in rows),
-        "stopped": sum(r["stopped"] for r in rows),
-        "identical": sum(r["identical"] for r in rows),
-    }
+            seconds[name] = time.perf_counter() - t0
+        row = {
+            "scene_seed": scene_seed,
+            "target": KNOWN[target],
+            "window_origin_px": [int(x) for x in origin],
+            "candidates": len(grasps),
+        }
+        for name in PASSES:
+            row[f"seconds_{name}"] = seconds[name]
+        for name in STOPPING:
+            pairs = list(zip(recs["full"], recs[name]))
+            row[f"stopped_{name}"] = int(sum(a.n_steps > b.n_steps for a, b in pairs))
+            row[f"identical_{name}"] = int(sum(_same(a, b) for a, b in pairs))
+        rows.append(row)
+    doc = {"world": world, "seed": seed, "scenes": rows, "candidates": sum(r["candidates"] for r in rows)}
+    for name in PASSES:
+        doc[f"seconds_{name}"] = sum(r[f"seconds_{name}"] for r in rows)
+    for name in STOPPING:
+        doc[f"stopped_{name}"] = sum(r[f"stopped_{name}"] for r in rows)
+        doc[f"identical_{name}"] = sum(r[f"identical_{name}"] for r in rows)
+        full = doc["seconds_full"]
+        doc[f"ratio_{name}"] = doc[f"seconds_{name}"] / full if full else float("nan")
+    return doc
+
+
+PASSES = {"full": (False, False), "close": (True, False), "hand": (True, True)}
+"""The passes: (``stop_empty_close``, ``stop_empty_hand``) of each."""
+STOPPING = ("close", "hand")
+
+
+def format_line(doc: dict, n_scenes: int) -> str:
+    """The run's figures in one line."""
+    c = doc["candidates"]
+    return (
+        f"{c} candidates of {n_scenes} windows ({doc['world']} world), full trials {doc['seconds_full']:.1f} s; "
+        f"empty closes stopped: {doc['stopped_close']} stopped, {doc['identical_close']} of {c} records identical, "
+        f"{doc['seconds_close']:.1f} s (ratio {doc['ratio_close']:.2f}); and empty hands at rest: "
+        f"{doc['stopped_hand']} stopped, {doc['identical_hand']} of {c} identical, {doc['seconds_hand']:.1f} s "
+        f"(ratio {doc['ratio_hand']:.2f})"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -133,12 +153,7 @@ def main(argv: list[str] | None = None) -> int:
             }
             doc["package_versions"] = package_versions()
             atomic_write_text(out / "window_labels.json", json.dumps(doc, indent=1) + "\n")
-        print(
-            f"{doc['candidates']} candidates of {args.scenes} windows ({args.world} world): {doc['stopped']} closed on "
-            f"nothing and stopped at the close; records identical to the full trials: {doc['identical']} of "
-            f"{doc['candidates']}; {doc['seconds_stopped']:.1f} s against {doc['seconds_full']:.1f} s for the full "
-            f"trials: ratio {doc['ratio']:.2f}"
-        )
+        print(format_line(doc, args.scenes))
         return 0
 
     return run_guarded("window_labels", body)

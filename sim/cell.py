@@ -364,7 +364,8 @@ class Cell:
         reads (by read name) and problems ('' or the first instability seen at a read).
         after_read(i, name, t, data, read): called after each read (at step t) with the forwarded MjData.
         stop_empty_close: end a trial whose fingers closed on nothing at its close read
-        (``ProtocolConfig.stop_empty_close``; the trials of ``run_trials``).
+        (``ProtocolConfig.stop_empty_close``; the trials of ``run_trials``), and, with the
+        protocol's ``stop_empty_hand``, one whose hand is empty and scene at rest at a later read.
         ``timeline_cls`` and ``kw``: a subclass and its extra arguments (Hogan's benchmark)."""
         m = self.model
         rngs = [np.random.default_rng(s) for s in seeds]
@@ -372,6 +373,13 @@ class Cell:
         problems = [""] * len(plans)
         data = mujoco.MjData(m)
         at_rest = RestTest(m, self.index, self.config.protocol, batch.bind("qpos"))
+        # each trial's reads in order, and those it may stop at: the close, and with
+        # ``stop_empty_hand`` every later read but its last (after which nothing is left to save)
+        read_names = [[s.read for s in p.segments if s.read] for p in plans]
+        stoppable = []
+        for names in read_names:
+            later = names[names.index("close") :] if "close" in names else []
+            stoppable.append(set(later[:-1] if self.config.protocol.stop_empty_hand else later[:1]))
 
         def on_read(i: int, name: str, t: int) -> bool:
             batch.get_data(i, data)
@@ -381,12 +389,14 @@ class Cell:
             reads[i][name] = rd
             if after_read is not None:
                 after_read(i, name, t, data, rd)
-            if stop_empty_close and name == "close" and self._closed_on_nothing(data, rd):
-                names = [s.read for s in plans[i].segments if s.read]
-                for later in names[names.index("close") + 1 :]:
-                    reads[i][later] = self.reader.empty_read(rd, rngs[i])
-                return True
-            return False
+            if not stop_empty_close or name not in stoppable[i]:
+                return False
+            if not (self._closed_on_nothing(data, rd) if name == "close" else self._hand_empty_at_rest(data, rd)):
+                return False
+            names = read_names[i]
+            for later in names[names.index(name) + 1 :]:
+                reads[i][later] = self.reader.empty_read(rd, rngs[i])
+            return True
 
         def on_frame(t: int) -> None:
             batch.get_data(0, data)
@@ -430,6 +440,26 @@ class Cell:
             return False
         closed = self.model.jnt_range[self._finger_joints, 1] - 5e-4
         return bool(np.all(d.qpos[self.index.finger_qpos_adr] >= closed))
+
+    def _hand_empty_at_rest(self, d: mujoco.MjData, rd: SimRead) -> bool:
+        """At a read after the close (``ProtocolConfig.stop_empty_hand``): the fingers closed on
+        nothing (``_closed_on_nothing``), no object touches any gripper body, and every object
+        moves slower than the protocol's settle thresholds (instantaneous speeds: objects do
+        not ring as the grip servo does)."""
+        if not self._closed_on_nothing(d, rd):
+            return False
+        if d.ncon:
+            geom = d.contact.geom[: d.ncon]
+            body = self.model.geom_bodyid[geom]
+            on_gripper = np.isin(body, self.index.gripper_bodies)
+            on_object = self.reader.geom_object[geom] >= 0
+            if np.any((on_gripper[:, 0] & on_object[:, 1]) | (on_gripper[:, 1] & on_object[:, 0])):
+                return False
+        proto = self.config.protocol
+        dof = self.index.object_dof_adr[:, None] + np.arange(6)[None]
+        v = d.qvel[dof]
+        lin, ang = (v[:, :3] ** 2).sum(axis=1), (v[:, 3:] ** 2).sum(axis=1)
+        return bool(lin.max() < proto.settle_object_m_s**2 and ang.max() < proto.settle_object_rad_s**2)
 
     def _simulate(self, scenes, plans, seeds, nthread, video) -> list[SimResult]:
         batch = self.start_batch(scenes, plans, nthread)

@@ -160,6 +160,19 @@ class ProtocolConfig:
     generator in the same order), so its record (tactile image, truth, pad channels: failure)
     is the full trial's bit for bit (``tests/test_empty_close.py``). Not seen: a blow-up that
     the full trial would have met later among the other objects (it would have been invalid)."""
+    stop_empty_hand: bool = True
+    """The same after the close (``stop_empty_close`` must be on): a trial is stopped at the first
+    later read (``hold_start`` and on) at which its hand is empty and the scene rests: the fingers
+    at their closed stop, no object touching any part of the gripper, every object slower than
+    ``settle_object_m_s`` and ``settle_object_rad_s``. Its later reads are filled in as for an
+    empty close. Such a trial touched an object at the close without holding it (one pad on it,
+    fingers on its end) or lost the object in the lift or an action; by then the gripper is
+    200 mm above its grasp and nothing at rest on the table comes between closed pads, so the
+    full trial would read the strip's noise alone to its end and label it the same (its truth
+    reads no pose after the object left the pads). The rest test keeps a falling or rolling object
+    (which might still blow up) in the simulation. Checked (``tests/test_empty_close.py``,
+    ``benchmarks.window_labels``, docs/design-notes/worlds.md): the records are the full trials'
+    bit for bit."""
 
     @classmethod
     def fast(cls) -> ProtocolConfig:

@@ -89,9 +89,10 @@ def test_protocol_record_is_bit_identical_to_run_trials(box):
         np.testing.assert_array_equal(h.tactile_counts, rec.tactile_counts, err_msg=name)
         assert h.truth.to_dict() == rec.truth.to_dict(), name
         assert h.valid == rec.valid, name
-        # run_trials stops a trial that closed on nothing at its close read (ProtocolConfig.
-        # stop_empty_close, the same record); Hogan's benchmark runs every protocol to its end
-        assert h.n_steps == rec.n_steps or (not rec.truth.grasped_object and rec.n_steps < h.n_steps), name
+        # run_trials stops a trial that closed on nothing at its close read, or whose hand is
+        # empty at a later read (ProtocolConfig.stop_empty_close, stop_empty_hand: the same
+        # record); Hogan's benchmark runs every protocol to its end
+        assert h.n_steps == rec.n_steps or (not rec.truth.held[-1] and rec.n_steps < h.n_steps), name
 
 
 def test_taxel_forces_rescale_to_the_counts_of_any_calibration(box):
