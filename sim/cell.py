@@ -51,7 +51,7 @@ from bayesgrasp.sim.rendering import Renderers
 from bayesgrasp.sim.scene import CellModel, PhysicsConfig, SceneConfig, build_cell_model
 from bayesgrasp.sim.stepper import ProtocolTimeline, RecordingTimeline, RestTest, Timeline, drive
 from bayesgrasp.sim.tactile import TactileConfig
-from bayesgrasp.sim.truth import trial_truth
+from bayesgrasp.sim.truth import grasped_index, trial_truth
 from bayesgrasp.sim.ur5 import UR5Config
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
@@ -283,15 +283,24 @@ class Cell:
         seeds: list[int],
         nthread: int = 0,
         video=None,
+        targets: list[int | None] | None = None,
     ) -> list[TrialRecord]:
         """Run trials together in one ``mujoco.batch.Batch``; one record per grasp.
 
         scenes[i] is the scene trial i starts from (the same Scene may repeat). Results do
         not depend on how trials are grouped into batches or on ``nthread`` (threads of the
         batch; 0: this machine's CPUs, at most one per trial).
+
+        ``targets``: per trial, the object (0-based) its outcome is about, or None. A trial whose
+        fingers close on another object (``sim.truth.grasped_index`` at the close read) is then
+        stopped there, its record marked ``off_target`` (what Table I needs: such an attempt
+        failed, whatever the shakes would do; the dataset never passes targets, its labels are
+        every grasp's own). Trials with None, and every trial without ``targets``, run as before.
         """
         if not (len(scenes) == len(grasps) == len(seeds)):
             raise ValueError("scenes, grasps and seeds must have the same length")
+        if targets is not None and len(targets) != len(grasps):
+            raise ValueError("targets must have one entry per grasp")
         t_wall = time.perf_counter()
         n = len(grasps)
         plans, poses, reasons = self.plan_all(scenes, grasps)
@@ -310,6 +319,7 @@ class Cell:
                     [seeds[i] for i in part],
                     nthread,
                     video if c == 0 else None,
+                    None if targets is None else [targets[i] for i in part],
                 )
             wall = (time.perf_counter() - t_wall) / max(1, len(ok))
             for j, i in enumerate(ok):
@@ -358,6 +368,8 @@ class Cell:
         after_read=None,
         timeline_cls=ProtocolTimeline,
         stop_empty_close: bool = False,
+        targets=None,
+        off_target: list[str] | None = None,
         **kw,
     ) -> tuple[list[ProtocolTimeline], list[dict[str, SimRead]], list[str]]:
         """One ``ProtocolTimeline`` per trial of ``batch``, reading into the returned dicts of
@@ -366,6 +378,9 @@ class Cell:
         stop_empty_close: end a trial whose fingers closed on nothing at its close read
         (``ProtocolConfig.stop_empty_close``; the trials of ``run_trials``), and, with the
         protocol's ``stop_empty_hand``, one whose hand is empty and scene at rest at a later read.
+        targets: per trial, None or the object (0-based) whose grasp it is about: a trial that
+        closed on another one stops at its close (``run_trials``), and its entry of the list
+        ``off_target`` (given with ``targets``, one '' per trial) is set to that object's name.
         ``timeline_cls`` and ``kw``: a subclass and its extra arguments (Hogan's benchmark)."""
         m = self.model
         rngs = [np.random.default_rng(s) for s in seeds]
@@ -389,10 +404,16 @@ class Cell:
             reads[i][name] = rd
             if after_read is not None:
                 after_read(i, name, t, data, rd)
-            if not stop_empty_close or name not in stoppable[i]:
-                return False
-            if not (self._closed_on_nothing(data, rd) if name == "close" else self._hand_empty_at_rest(data, rd)):
-                return False
+            off = ""
+            if targets is not None and targets[i] is not None and name == "close":
+                k = grasped_index(rd)
+                if k >= 0 and k != targets[i]:
+                    off = off_target[i] = self.index.object_names[k]
+            if not off:
+                if not stop_empty_close or name not in stoppable[i]:
+                    return False
+                if not (self._closed_on_nothing(data, rd) if name == "close" else self._hand_empty_at_rest(data, rd)):
+                    return False
             names = read_names[i]
             for later in names[names.index(name) + 1 :]:
                 reads[i][later] = self.reader.empty_read(rd, rngs[i])
@@ -461,12 +482,17 @@ class Cell:
         lin, ang = (v[:, :3] ** 2).sum(axis=1), (v[:, 3:] ** 2).sum(axis=1)
         return bool(lin.max() < proto.settle_object_m_s**2 and ang.max() < proto.settle_object_rad_s**2)
 
-    def _simulate(self, scenes, plans, seeds, nthread, video) -> list[SimResult]:
+    def _simulate(self, scenes, plans, seeds, nthread, video, targets=None) -> list[SimResult]:
         batch = self.start_batch(scenes, plans, nthread)
         stop = self.config.protocol.stop_empty_close
-        tls, reads, problems = self.protocol_timelines(batch, scenes, plans, seeds, video, stop_empty_close=stop)
+        off = [""] * len(plans)
+        tls, reads, problems = self.protocol_timelines(
+            batch, scenes, plans, seeds, video, stop_empty_close=stop, targets=targets, off_target=off
+        )
         self.drive(batch, tls)
-        return [SimResult(reads[i], problems[i], tls[i].end_step, tls[i].segment_steps) for i in range(len(plans))]
+        return [
+            SimResult(reads[i], problems[i], tls[i].end_step, tls[i].segment_steps, off[i]) for i in range(len(plans))
+        ]
 
     def truth(self, reads: dict[str, SimRead]) -> tuple[Truth, np.ndarray]:
         """The trial's truth and (5, 5) tactile counts from its reads (``sim.truth.trial_truth``)."""
@@ -491,6 +517,7 @@ class Cell:
             n_steps=res.n_steps,
             rgb=scene.rgb,
             depth=scene.depth,
+            off_target=res.off_target,
         )
 
     def invalid_record(self, grasp, pose, seed, scene, reason) -> TrialRecord:

@@ -63,6 +63,9 @@ class SimResult:
     problem: str
     n_steps: int
     segments: dict[str, tuple[int, int]]
+    off_target: str = ""
+    """The object the fingers closed on instead of the trial's target when the trial was stopped
+    at its close for it (``Cell.run_trials(targets=...)``), '' otherwise."""
 
 
 class Reader:

@@ -127,6 +127,12 @@ class TrialRecord:
     pad_channels: np.ndarray = field(repr=False, default=None)
     rgb: np.ndarray = field(repr=False, default=None)
     depth: np.ndarray = field(repr=False, default=None)
+    off_target: str = ""
+    """The object the fingers closed on instead of the trial's target, when ``Cell.run_trials``
+    was given targets and stopped the trial at its close for it: its reads after the close were
+    not simulated, so its tactile image and truth say nothing of the grasp past the close (Table
+    I counts such an attempt as a neighbour lifted, whatever the shakes would have done); ''
+    otherwise."""
 
     def to_dict(self) -> dict:
         """JSON-ready summary (no images)."""
@@ -151,4 +157,5 @@ class TrialRecord:
             "sim_time_s": round(float(self.sim_time_s), 4),
             "wall_time_s": round(float(self.wall_time_s), 4),
             "n_steps": int(self.n_steps),
+            **({"off_target": self.off_target} if self.off_target else {}),
         }

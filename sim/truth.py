@@ -20,13 +20,7 @@ def trial_truth(
     """The trial's ``Truth`` and its (5, 5) int32 tactile counts (rows: the ``READS``), from its
     reads by name (``SimResult.reads``) in a cell holding ``object_names``."""
     close = reads["close"]
-    both = close.pad_contact.all(axis=1)
-    k = -1
-    if both.any():
-        # among objects touching both pads, the one nearest the TCP
-        cand = np.nonzero(both)[0]
-        dist = np.linalg.norm(close.obj_pos[cand] - close.tcp_pos, axis=1)
-        k = int(cand[np.argmin(dist)])
+    k = grasped_index(close)
     rows = [reads[r] for r in READS]
     counts = np.stack([r.counts for r in rows]).astype(np.int32)
     nan4 = np.full(4, np.nan)
@@ -77,6 +71,17 @@ def trial_truth(
             creep = 1e3 * slide_of(rows[0], reads["hold_start"]) / hold_s
     name = object_names[k]
     return Truth(lifted, name, drop, rot, slide, creep, held), counts
+
+
+def grasped_index(close: SimRead) -> int:
+    """The object (0-based) the fingers closed on, read at the close: among the objects touching
+    both pads, the one nearest the TCP; -1 for none."""
+    both = close.pad_contact.all(axis=1)
+    if not both.any():
+        return -1
+    cand = np.nonzero(both)[0]
+    dist = np.linalg.norm(close.obj_pos[cand] - close.tcp_pos, axis=1)
+    return int(cand[np.argmin(dist)])
 
 
 def rotation_angle_deg(r: np.ndarray) -> float:

@@ -13,7 +13,11 @@ Protocol (paper Sec. V.D, with what it leaves open made explicit):
   Every policy sees the same scene (the same settled state and global image) and the trial
   seeds are shared, so policies differ only in the grasp they choose.
 * Each policy makes one attempt per scene; the cell executes it with the full shake protocol
-  and the eq. 1 score decides success (score > 0.85, as in the paper).
+  and the eq. 1 score decides success (score > 0.85, as in the paper). Only what the outcome
+  needs is simulated: a trial whose fingers close on a neighbour of the target (targeted runs)
+  stops at the close (``Cell.run_trials(targets=...)``): the attempt failed whatever the shakes
+  would do, its outcome is a neighbour lifted, and its score is left NaN (not simulated). A
+  candidate of a policy that picks by the simulated score (the oracle) always runs whole.
 * **Attribution**: an attempt belongs to the object that touched both pads when the fingers
   closed (``Truth.grasped_object``). An attempt with nothing between the fingers belongs to
   the object whose pixels are nearest the grasp point, if it is within ``miss_radius_px``

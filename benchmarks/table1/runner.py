@@ -264,11 +264,19 @@ def scene_attempts(
         for g in cands:
             unique.setdefault(_key(g), len(unique))
     distinct = list(unique)
+    targets = None
+    if config.targeted:
+        # a trial that closes on a neighbour stops at its close (the attempt failed whatever the
+        # shakes do), except a candidate of a policy that picks by the simulated score (the
+        # oracle), whose choice needs every candidate's whole trial
+        by_score = {_key(g) for p, cands in proposed if p.picks_after_simulation for g in cands}
+        targets = [None if g in by_score else view.target for g in distinct]
     sims = cell.run_trials(
         [scene] * len(distinct),
         [Grasp(*g) for g in distinct],
         [trial_seed] * len(distinct),
         nthread=nthread,  # 0: this machine's CPUs; results do not depend on it
+        targets=targets,
     )
     flat = [(p, g, sims[unique[_key(g)]]) for p, cands in proposed for g in cands]
     scores = score_tactile(np.stack([rec.tactile_counts for _, _, rec in flat])).score
@@ -302,14 +310,15 @@ def _attempt(
     counts for the target (lifting another object fails it); untargeted, for the object between
     the fingers or nearest the grasp point (``attribute``)."""
     u, v, a = grasp
-    sc = score if rec.valid else float("nan")
+    sc = score if rec.valid and not rec.off_target else float("nan")  # off target: not simulated past the close
     note = rec.invalid_reason
     success = bool(rec.valid and sc > SUCCESS_SCORE)
     grasped = rec.truth.grasped_object
     if config.targeted:
         obj = names[view.target]
         if grasped and grasped != obj:
-            success, note = False, (note + "; " if note else "") + f"grasped {grasped}, not the target"
+            stopped = ", stopped at the close" if rec.off_target else ""
+            success, note = False, (note + "; " if note else "") + f"grasped {grasped}, not the target{stopped}"
     else:
         obj = attribute(view.mask, names, grasped, u, v, config.miss_radius_px)
     return Attempt(
