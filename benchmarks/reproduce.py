@@ -44,8 +44,9 @@ from bayesgrasp.core.version import package_version
 
 @dataclass(frozen=True)
 class Preset:
-    """Sizes of every stage. ``quick`` was sized for 15 minutes on 2 CPU cores (at 2 ms steps; the
-    ``paper`` world's 1 ms steps take it to 18 minutes, measured alone, README); ``paper`` is the paper's.
+    """Sizes of every stage. ``quick`` is sized for 15 minutes on 2 CPU cores (in the ``paper``
+    world, 1 ms steps: 14.0 minutes measured alone since the empty-hand and neighbour stops,
+    README); ``paper`` is the paper's.
 
     ``train_base``: the ``learning.training.TrainConfig`` the three networks' trainings start from:
     ``"quick"``, ``TrainConfig.quick`` (the plain CNN at 32 px, early stopping on a validation
