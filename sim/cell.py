@@ -368,7 +368,7 @@ class Cell:
         after_read=None,
         timeline_cls=ProtocolTimeline,
         stop_empty_close: bool = False,
-        targets=None,
+        targets: list[int | None] | None = None,
         off_target: list[str] | None = None,
         **kw,
     ) -> tuple[list[ProtocolTimeline], list[dict[str, SimRead]], list[str]]:
@@ -404,16 +404,15 @@ class Cell:
             reads[i][name] = rd
             if after_read is not None:
                 after_read(i, name, t, data, rd)
-            off = ""
             if targets is not None and targets[i] is not None and name == "close":
                 k = grasped_index(rd)
                 if k >= 0 and k != targets[i]:
-                    off = off_target[i] = self.index.object_names[k]
-            if not off:
-                if not stop_empty_close or name not in stoppable[i]:
-                    return False
-                if not (self._closed_on_nothing(data, rd) if name == "close" else self._hand_empty_at_rest(data, rd)):
-                    return False
+                    off_target[i] = self.index.object_names[k]
+            empty = stop_empty_close and name in stoppable[i]
+            if empty:  # the close's test, or the stricter one of a later read
+                empty = self._closed_on_nothing(data, rd) if name == "close" else self._hand_empty_at_rest(data, rd)
+            if not (empty or (off_target and off_target[i])):
+                return False
             names = read_names[i]
             for later in names[names.index(name) + 1 :]:
                 reads[i][later] = self.reader.empty_read(rd, rngs[i])
