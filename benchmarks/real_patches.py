@@ -98,6 +98,7 @@ class RealPatchesConfig:
     input_px: int | None = None
     class_weighting: bool = True
     ensemble: int = 1
+    mirror_augment: bool = False
 
     def __post_init__(self) -> None:
         if self.model not in MODELS:
@@ -131,6 +132,7 @@ class RealPatchesConfig:
         if self.input_px is not None:
             over["input_px"] = self.input_px
         over["class_weighting"] = self.class_weighting
+        over["mirror_augment"] = self.mirror_augment
         return TrainConfig.quick(**over)
 
 
@@ -256,6 +258,7 @@ def _row(name: str, f, n_train: int, paper: float | None, extra: dict | None = N
         "auc": t["auc"],
         "majority_accuracy": t["majority_accuracy"],
         "paper_accuracy": paper,
+        "validation_accuracy": f.validation["accuracy"] if f.validation["n"] else None,
         "epochs_run": len(f.history),
         "best_epoch": f.best_epoch,
         **(extra or {}),
@@ -605,6 +608,12 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="no class weighting of the loss (the quick preset weights by inverse class frequency; the paper does not)",
     )
+    p.add_argument(
+        "--mirror",
+        action="store_true",
+        help="mirror each training patch at random, left-right and up-down (TrainConfig.mirror_augment; the "
+        "authors' training flips left-right)",
+    )
     a = p.parse_args(argv)
 
     def body() -> int:
@@ -621,6 +630,7 @@ def main(argv: list[str] | None = None) -> int:
             input_px=a.input_px,
             class_weighting=not a.unweighted,
             ensemble=a.ensemble,
+            mirror_augment=a.mirror,
         )
         if a.sim_data is not None and not Path(a.sim_data).is_file():
             raise InputError(f"--sim-data {a.sim_data}: file not found")

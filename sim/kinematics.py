@@ -201,6 +201,13 @@ class ArmKinematics:
         mujoco.mj_kinematics(self.model, self.data)
         return self.data.site_xpos[self.site].copy(), self.data.site_xmat[self.site].reshape(3, 3).copy()
 
+    def joint_axis(self, q: np.ndarray, joint: int) -> np.ndarray:
+        """(3,) unit axis in the world of arm joint ``joint`` (0-based: 4 is wrist 2) at arm
+        joints ``q`` (6,) [rad] (MuJoCo)."""
+        self.fk(q)
+        jnt = int(np.nonzero(self.model.jnt_qposadr == self.qadr[joint])[0][0])
+        return self.data.xaxis[jnt].copy()
+
     def ik_all(self, pos: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """All 8 solutions for TCP poses: pos (n, 3) [m], rot (n, 3, 3) or (3, 3).
 

@@ -61,10 +61,12 @@ top (row 1), 276 mm down and up again (row 2), down again; then ``movej`` swings
 a = 5 rad/s^2, v = 3 rad/s to +40 deg from the top-down pose (their -50 deg from -90; row 3),
 to -46 deg (their -136) and back to +40 (row 4). Their code reads the strip as soon as the arm
 is within its tolerance of the target and sends the next move at once, so these segments have no
-settle. Three things of theirs are not copied: their ``movej`` to a fixed start configuration
-before the swings (it only rotates wrist 3 and moves the arm to another place of their cell; the
-swings start where the last stroke ends), their last swing back to -136 deg after the last read
-(it changes no label) and their fixed grasp height (z = 0.1416 m in their base frame, which the
+settle. Their ``movej`` to a fixed start configuration before the swings is copied in what loads
+a grasp: its wrist 3 (11 deg) sets the angle between the wrist-2 axis and the finger line, which
+``swing_start_deg`` reproduces by turning the tool during the lift (as their lift to a pose of
+fixed orientation does); the rest of that move (to another place of their cell) is not simulated
+and the swings start where the last stroke ends. Not copied either: their last swing back to
+-136 deg after the last read (it changes no label) and their fixed grasp height (z = 0.1416 m in their base frame, which the
 paper's text does not relate to the objects; ours keeps the contact at half the object's
 height). Peak speeds: strokes 0.91 m/s (a triangle: 276 mm at 3 m/s^2 never reaches 1.8 m/s),
 joints under 160 deg/s; swings 2.74 rad/s (157 deg/s).
@@ -99,6 +101,9 @@ PHASES = ("pregrasp", "descend", "close", "lift", "hold") + ACTIONS
 """The segments of a plan, in order: the ``lift`` moves the grasp up (read ``hold_start`` at its
 end), the ``hold`` keeps it there (read ``lift`` at its end: tactile row 0, the paper's reading
 "after the lift"), then the four actions, each read at its end."""
+AUTHORS_SWING_START_DEG = (45.0, -110.0, 110.0, -90.0, -90.0, 11.0)
+"""``shake_startpoint`` of the authors' ``tactile_prior.py`` [deg]: the configuration their
+wrist-2 swings start from (``ProtocolConfig.swing_start_deg``)."""
 READS = ("lift",) + ACTIONS  # reads that become tactile rows 0..4 (read names, not segment names)
 STARTS = ("pregrasp", "home")
 ACTION_SCHEMES = ("text", "authors")
@@ -152,6 +157,20 @@ class ProtocolConfig:
     swing_deg: tuple[float, float] = (40.0, -46.0)
     swing_accel_rad_s2: float = 5.0
     swing_speed_rad_s: float = 3.0
+    swing_start_deg: tuple[float, float, float, float, float, float] | None = None
+    """The arm configuration [deg] the authors' swings start from (theirs: [45, -110, 110, -90,
+    -90, 11], ``shake_startpoint`` of ``tactile_prior.py``), or None. What of it matters to a
+    grasp is the angle between the swing joint's axis and the finger line, which wrist 3 sets
+    (11 deg in theirs: the wrist-2 swings tilt the tool about an axis 11 deg from the closing
+    direction, so the held object turns in the pads' plane and its weight stays shared by both
+    pads). With it set, the lift turns the tool about its vertical axis, in step with the
+    position as a ``movel`` to a pose of another yaw does (theirs goes to a fixed orientation),
+    so that at the swings the finger line makes that angle with the swing axis, modulo 180 deg
+    (the gripper is symmetric; the turn is at most 90 deg, which keeps wrist 3 under its speed
+    limit: which finger carries the strip may differ from theirs). Their move to that
+    configuration also carries the arm to another place of their cell at 1 rad/s^2 and 1 rad/s;
+    that move is not simulated (the swings start where the strokes end). None: the swings start
+    at the grasp's own yaw (the angle then varies from grasp to grasp)."""
     stop_empty_close: bool = True
     """Simulate only what the label needs (issue 22): a trial whose fingers closed completely on
     nothing (no object touches either pad, both fingers at their closed stop at the ``close``
@@ -195,6 +214,7 @@ class ProtocolConfig:
             lift_speed_m_s=0.3,
             lift_xy_m=(0.40, 0.0),
             hold_s=2.0,
+            swing_start_deg=AUTHORS_SWING_START_DEG,
         )
 
     @classmethod
@@ -459,6 +479,12 @@ def plan_trial(
         waypoints += [lifted + np.array([0, 0, cfg.ee_move_m]), lifted]
         timings += [cfg.ee_move_s, cfg.ee_move_s]
     lines = cartesian_lines(kin, q_above, waypoints, rot, timings, dt_s)
+    if cfg.actions == "authors" and cfg.swing_start_deg is not None:
+        turn = swing_turn_rad(kin, lines[1][0][-1], rot, cfg)
+        if turn:
+            lines = cartesian_lines(kin, q_above, waypoints, rot, timings, dt_s, [0.0, turn])
+            c, s = np.cos(turn), np.sin(turn)
+            rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ rot
     q, qd = lines[0]
     q_grasp = q[-1]
     add("descend", q, qd, q_grasp, settle)
@@ -512,6 +538,28 @@ def plan_trial(
         segments=tuple(segs),
         dt_s=dt_s,
     )
+
+
+def swing_angle_rad(kin: ArmKinematics, q: np.ndarray, rot: np.ndarray, joint: str) -> float:
+    """Signed angle [rad] from the axis of arm joint ``joint`` to the finger line (the closing
+    direction, ``rot``'s y column) about the tool axis (its z column), at arm joints ``q`` (6,)
+    with the tool at ``rot`` (3, 3)."""
+    axis = kin.joint_axis(q, JOINT_NAMES.index(joint))
+    finger, tool = rot[:, 1], rot[:, 2]
+    return float(math.atan2(np.dot(np.cross(axis, finger), tool), np.dot(axis, finger)))
+
+
+def swing_turn_rad(kin: ArmKinematics, q_lift: np.ndarray, rot: np.ndarray, cfg: ProtocolConfig) -> float:
+    """The turn [rad] about the vertical, in (-pi/2, pi/2], that the lift ending at ``q_lift``
+    (tool at ``rot``) must make so that the finger line meets the swing axis at the angle of
+    ``cfg.swing_start_deg`` (modulo pi: the gripper is symmetric). A turn by t about the
+    vertical turns the finger line about the (downward) tool axis by -t."""
+    q_ref = np.radians(np.asarray(cfg.swing_start_deg, float))
+    _, rot_ref = kin.fk(q_ref)
+    want = swing_angle_rad(kin, q_ref, rot_ref, cfg.swing_joint)
+    have = swing_angle_rad(kin, q_lift, rot, cfg.swing_joint)
+    d = (have - want + math.pi / 2) % math.pi - math.pi / 2  # in [-pi/2, pi/2)
+    return float(d)
 
 
 def _authors_actions(add, kin: ArmKinematics, q_lift: np.ndarray, lifted: np.ndarray, rot, cfg: ProtocolConfig, dt_s):

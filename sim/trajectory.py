@@ -101,11 +101,18 @@ def cartesian_lines(
     rot: np.ndarray,
     durations_s: list[float | tuple[float, float]],
     dt_s: float,
+    turns_rad: list[float] | None = None,
 ) -> list[tuple[np.ndarray, np.ndarray]]:
     """TCP along straight lines waypoints[0] -> waypoints[1] -> ... [m] with fixed orientation,
     each with minimum-jerk timing over its duration, or, where ``durations_s`` holds a pair
     (accel [m/s^2], speed [m/s]), on the UR controller's ``trapezoid`` profile (``movel``); one
     (q, qd) per line.
+
+    ``turns_rad`` (one per line, optional): the tool turns about the world's vertical by that
+    angle along the line, in step with the position (a ``movel`` to a pose of another yaw
+    interpolates the orientation on the same phase); each line starts at the orientation the
+    line before ended with (``rot`` turned by the turns so far). For a top-down tool the TCP lies
+    on the wrist-3 axis, so a turn moves wrist 3 alone.
 
     ``q_start`` must be the configuration at waypoints[0]. Every sample of every line is solved
     in closed form in one vectorised call (vertical lines: ``ArmKinematics.ik_vertical``,
@@ -115,18 +122,29 @@ def cartesian_lines(
     backward differences of the solutions, the first of each line from the end of the one
     before (of the first from ``q_start``).
     """
-    pts, sizes = [], []
-    for p0, p1, dur in zip(waypoints[:-1], waypoints[1:], durations_s):
+    turns = [0.0] * (len(waypoints) - 1) if turns_rad is None else [float(t) for t in turns_rad]
+    if len(turns) != len(waypoints) - 1:
+        raise ValueError(f"turns_rad: one per line ({len(waypoints) - 1}), got {len(turns)}")
+    pts, sizes, yaws, yaw0 = [], [], [], 0.0
+    for p0, p1, dur, turn in zip(waypoints[:-1], waypoints[1:], durations_s, turns):
         p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
         if isinstance(dur, tuple):
             s, _, _ = trapezoid(float(np.linalg.norm(p1 - p0)), dur[0], dur[1], dt_s)
         else:
             s, _ = min_jerk(_n(dur, dt_s))
         pts.append(p0[None] + s[:, None] * (p1 - p0)[None])
+        yaws.append(yaw0 + s * turn)
+        yaw0 += turn
         sizes.append(len(s))
     pts = np.concatenate(pts)
     start = np.asarray(waypoints[0], float)
-    if np.all(pts[:, :2] == start[:2]):  # vertical lines from q_start: planar joints only
+    if any(turns):
+        yaw = np.concatenate(yaws)
+        c, sn = np.cos(yaw), np.sin(yaw)
+        rz = np.zeros((len(yaw), 3, 3))
+        rz[:, 0, 0], rz[:, 0, 1], rz[:, 1, 0], rz[:, 1, 1], rz[:, 2, 2] = c, -sn, sn, c, 1.0
+        q_all = kin.ik_batch(pts, rz @ np.asarray(rot, float), q_start)
+    elif np.all(pts[:, :2] == start[:2]):  # vertical lines from q_start: planar joints only
         q_all = kin.ik_vertical(np.vstack([start, pts]), rot, q_start, q_first=q_start)[1:]
     else:
         q_all = kin.ik_batch(pts, rot, q_start)

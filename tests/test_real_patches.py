@@ -201,6 +201,18 @@ def test_an_ensemble_answers_the_known_split_with_its_members_beside(folder, tmp
     assert plain["training_prior"]["balanced_accuracy"] == plain["balanced_accuracy"]
 
 
+def test_mirror_training_is_recorded_and_the_validation_accuracy_reported(folder, tmp_path):
+    common = ["--vpt-dir", str(folder), "--epochs", "3", "--splits", "known", "--threads", "1"]
+    assert main([*common, "--out", str(tmp_path / "plain")]) == 0
+    assert main([*common, "--out", str(tmp_path / "mirror"), "--mirror"]) == 0
+    plain, mirror = (json.loads((tmp_path / n / "results.json").read_text()) for n in ("plain", "mirror"))
+    assert mirror["config"]["mirror_augment"] and mirror["config"]["train_config"]["mirror_augment"]
+    assert not plain["config"]["train_config"]["mirror_augment"]
+    for doc in (plain, mirror):  # 5 of the fixture's 32 training grasps validate
+        assert 0.0 <= doc["splits"]["known"]["validation_accuracy"] <= 1.0
+    assert plain["splits"]["known"]["n_validation"] == mirror["splits"]["known"]["n_validation"] == 10
+
+
 @pytest.mark.parametrize(
     "args, message",
     [

@@ -313,3 +313,32 @@ def test_materialise_cuts_a_prefix_and_class_weights_invert_the_frequencies():
     torch.testing.assert_close(w, torch.tensor([4 / 6, 4 / 2]))
     # an absent class counts once: counts (1, 2), n = 3
     torch.testing.assert_close(training.class_weights(torch.tensor([1, 1])), torch.tensor([3 / 2, 3 / 4]))
+
+
+def test_mirror_batch_flips_each_sample_by_its_own_draws_and_keeps_the_batch_order():
+    from bayesgrasp.learning.fitting import mirror_batch
+
+    x = torch.arange(6 * 3 * 4 * 4, dtype=torch.uint8).reshape(6, 3, 4, 4)
+    out = mirror_batch(x, torch.Generator().manual_seed(5))
+    g = torch.Generator().manual_seed(5)
+    lr, ud = torch.rand(6, generator=g) < 0.5, torch.rand(6, generator=g) < 0.5
+    assert lr.any() and (~lr).any() and ud.any() and (~ud).any()  # the seed draws every case
+    for i in range(6):
+        want = x[i]
+        want = want.flip(-1) if lr[i] else want
+        want = want.flip(-2) if ud[i] else want
+        assert torch.equal(out[i], want), i
+    assert torch.equal(x, torch.arange(6 * 3 * 4 * 4, dtype=torch.uint8).reshape(6, 3, 4, 4))  # input untouched
+
+
+def test_mirror_augment_changes_the_weights_and_is_reproducible(tmp_path):
+    base = dict(epochs=3, batch_size=8, test_fraction=0.2, augment_180=False, seed=3)
+    runs = {}
+    for name, mirror in (("plain", False), ("mirror_a", True), ("mirror_b", True)):
+        cfg = training.TrainConfig(**base, mirror_augment=mirror)
+        res = training.train(_bars(), "scg", cfg, tmp_path / name, progress=False)
+        runs[name] = torch.cat([p.detach().flatten() for p in res.model.parameters()])
+    assert torch.equal(runs["mirror_a"], runs["mirror_b"])
+    assert not torch.equal(runs["plain"], runs["mirror_a"])
+    saved = json.loads((tmp_path / "mirror_a" / "config.json").read_text())
+    assert saved["config"]["mirror_augment"] is True

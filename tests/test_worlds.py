@@ -3,6 +3,7 @@ grasp sampler, and ``--world`` through datagen, trial and the dm_env environment
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -82,6 +83,40 @@ def test_the_paper_plan_follows_the_authors_code(paper_cell):
     w = s2.q[: s2.n_motion, 4]
     assert math.degrees(w.min() - w0) == pytest.approx(-46.0, abs=1e-6)
     assert np.abs(s2.qd[:, 4]).max() <= 3.0 + 1e-9
+
+
+@pytest.mark.parametrize("angle_deg", [0.0, 35.0, 90.0, 150.0])
+def test_the_swings_meet_the_finger_line_as_from_the_authors_start_configuration(paper_cell, angle_deg):
+    """Their wrist 3 sits at 11 deg when the swings start, so the wrist-2 axis is 11 deg from the
+    finger line whatever the grasp's yaw; the lift turns the tool to it (wrist 3 alone: the TCP
+    keeps to the lift's straight line), the swings start at that angle (mod 180 deg)."""
+    from bayesgrasp.sim.protocol import swing_angle_rad
+
+    scene = paper_cell.new_scene(0, np.array([[0.47, -0.05, 0.3]]))
+    kin = paper_cell.kinematics
+    grasp = Grasp(199.5, 149.5, angle_deg)
+    plan, _ = paper_cell.plan(scene, grasp)
+    q_swing = plan.segment("ee_move_2").q[-1]  # the swings start where the strokes end
+    angle = math.degrees(swing_angle_rad(kin, q_swing, kin.fk(q_swing)[1], "wrist_2"))
+    assert (angle - 11.0 + 90.0) % 180.0 - 90.0 == pytest.approx(0.0, abs=1e-6)
+    # without the start configuration the swings start at the grasp's yaw: the angle follows it
+    untouched = dataclasses.replace(
+        paper_cell.config, protocol=dataclasses.replace(paper_cell.config.protocol, swing_start_deg=None)
+    )
+    old_cell = Cell([get_object("metal_bar")], untouched)
+    old_plan, _ = old_cell.plan(old_cell.new_scene(0, np.array([[0.47, -0.05, 0.3]])), grasp)
+    lift, old_lift = plan.segment("lift"), old_plan.segment("lift")
+    n = lift.n_motion
+    assert n == old_lift.n_motion  # the turn takes no time of its own
+    assert np.allclose(lift.q[:n, :5], old_lift.q[:n, :5], atol=1e-9)  # wrist 3 alone turns
+    tcp = np.array([kin.fk(q)[0] for q in lift.q[:n]])
+    old_tcp = np.array([kin.fk(q)[0] for q in old_lift.q[:n]])
+    assert np.abs(tcp - old_tcp).max() < 1e-9
+    assert np.abs(lift.qd[:n, 5]).max() < math.pi  # under wrist 3's 180 deg/s
+    q_old = old_plan.segment("ee_move_2").q[-1]
+    old_angle = math.degrees(swing_angle_rad(kin, q_old, kin.fk(q_old)[1], "wrist_2"))
+    turn = (old_angle - angle + 90.0) % 180.0 - 90.0
+    assert math.degrees(lift.q[n - 1, 5] - old_lift.q[n - 1, 5]) == pytest.approx(-turn, abs=1e-6)
 
 
 def test_the_paper_world_runs_each_known_object(paper_cell):

@@ -139,6 +139,30 @@ def class_weights(labels: torch.Tensor) -> torch.Tensor:
     return counts.sum() / (2.0 * counts)
 
 
+MIRROR_SEED_OFFSET = 7919
+"""``mirror_augment`` draws its flips from a generator of its own, seeded ``cfg.seed`` plus this
+offset, so the batch order is the same with and without it (a paired comparison)."""
+
+
+def mirror_batch(x: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+    """``x`` (N, C, n, n) with each sample mirrored left-right and, independently, up-down, each
+    with probability 0.5 drawn from ``gen`` (two (N,) draws, left-right first).
+
+    Both are symmetries of the label (``TrainConfig.mirror_augment``): a patch's finger line is
+    horizontal, so the left-right mirror swaps the two fingers and the up-down one mirrors the
+    scene across the plane of the finger line; the camera looks straight down and gravity is
+    along its axis, so a mirrored scene is as stable as the original. (The strip sits on one
+    finger, so a simulated label's slip reads would come from the other finger in the mirrored
+    world; the class of a real grasp does not depend on which finger carries the sensor.)"""
+    n = x.shape[0]
+    lr = torch.rand(n, generator=gen) < 0.5
+    ud = torch.rand(n, generator=gen) < 0.5
+    x = x.clone()
+    x[lr] = x[lr].flip(-1)
+    x[ud] = x[ud].flip(-2)
+    return x
+
+
 def as_float(x: torch.Tensor, device: str) -> torch.Tensor:
     """uint8 images as float32 in [0, 1] on ``device`` (the networks normalise)."""
     return x.to(device).float().div_(255.0)
@@ -257,6 +281,7 @@ def fit(
             source = f"{source}; then {n_init} tensors from {cfg.init_from}"
         model.to(cfg.device)
         gen = torch.Generator().manual_seed(cfg.seed)
+        mirror_gen = torch.Generator().manual_seed(cfg.seed + MIRROR_SEED_OFFSET)
         weight = None
         if cfg.class_weighting:
             weight = class_weights(y_tr).to(cfg.device)
@@ -282,7 +307,8 @@ def fit(
                 idx = order[i : i + bs]
                 if len(idx) < 2 and n_train > 1:  # batch norm needs 2
                     continue
-                x, y = as_float(x_tr[idx], cfg.device), y_tr[idx].to(cfg.device)
+                xb = mirror_batch(x_tr[idx], mirror_gen) if cfg.mirror_augment else x_tr[idx]
+                x, y = as_float(xb, cfg.device), y_tr[idx].to(cfg.device)
                 if windows:  # one forward pass for the batch and this step's windows (one set of BN statistics)
                     picked = [
                         windows[int(win_order[(n_windows_seen + j) % len(windows)])]

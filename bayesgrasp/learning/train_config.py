@@ -80,6 +80,12 @@ class TrainConfig:
         "candidates, so that a right candidate ranks first (0: off, the paper's training)",
     )
     windows_per_step: int = _field(2, "dense windows in each step's window loss (with --window-loss-weight)")
+    mirror_augment: bool = _field(
+        False,
+        "mirror each training sample at random, left-right and up-down independently (each with probability "
+        "0.5): both are symmetries of a parallel gripper under a top-down camera (the authors' training uses "
+        "the left-right flip, RandomHorizontalFlip)",
+    )
     max_train_samples: int | None = _field(None, "cap on training samples, a seeded random subset (default: all)")
     max_test_samples: int | None = _field(None, "cap on test samples, a seeded random subset (default: all)")
     seed: int = _field(0, "seed of the split, the initialisation and the batch order")
