@@ -8,7 +8,10 @@
 2. Stable configuration generation: the 54 candidates of that window (3 x 3 positions x 6
    angles, ``patches.py``) go through the configuration network (the SCG, or the vision-only
    baseline for the comparison of Sec. V.D: same class, other network); the most probable one is
-   returned. When none has P > 0.5 it is still returned, with a note.
+   returned (``candidate_rule="most_probable"``). When none has P > 0.5 it is still returned,
+   with a note. ``candidate_rule="authors"`` is the authors' code's rule (``CANDIDATE_RULES``): a
+   positive candidate drawn at random, and a window without one passed over for another
+   positive window.
 
 The grasp is always inside the image: candidate points lie 24.5 .. 74.5 px inside a window.
 
@@ -44,6 +47,16 @@ SELECT_MODES = ("random", "most_confident", "best_of_top_windows")
 "best_of_top_windows" (this project's): the best candidate by the configuration network over the
 ``TOP_WINDOWS`` most confident positive windows (162 candidates instead of 54)."""
 
+CANDIDATE_RULES = ("most_probable", "authors")
+"""How phase 2 picks among a window's 54 candidates: "most_probable" (this project's first
+reading of the paper, whose text does not say), or "authors", the rule of the authors' Table I
+code (``predict_stage2`` of ``Bayesiangrasp.py``, looped in ``bayesianact.py``): a candidate
+drawn at random among those classified positive (P > 0.5); a window with none is not grasped
+at: their loop draws a positive window again, which here is the next one of the positive
+windows in a random order (their networks are deterministic, so a redraw of the same window
+gives the same answer). When no positive window has a positive candidate, the most probable
+candidate of the first window is returned, with a note (their loop would keep redrawing)."""
+
 TOP_WINDOWS = 3
 """Windows searched by ``select="best_of_top_windows"``."""
 IMAGE_SHAPE = (300, 400, 3)
@@ -59,7 +72,9 @@ class GraspDecision:
     ``u_px``, ``v_px`` [px], ``angle_deg`` [deg] in [0, 180) (schema conventions);
     ``window_probs`` (20,) P(graspable) of every window; ``config_probs`` (54,) P(positive) of
     every candidate of the chosen window (index = position * 6 + angle); ``notes`` the fallbacks;
-    ``phase_seconds`` the wall time [s] of phase 1 (GRE, 20 windows) and phase 2 (54 patches).
+    ``phase_seconds`` the wall time [s] of phase 1 (GRE, 20 windows) and phase 2 (54 patches
+    per window tried); ``windows_tried`` how many windows phase 2 searched (more than one only
+    under the "authors" candidate rule, when a window had no positive candidate).
     """
 
     u_px: float
@@ -71,6 +86,7 @@ class GraspDecision:
     config_probs: np.ndarray
     notes: tuple[str, ...] = ()
     phase_seconds: tuple[float, float] = (float("nan"), float("nan"))
+    windows_tried: int = 1
 
     @property
     def grasp(self) -> tuple[float, float, float]:
@@ -92,7 +108,9 @@ class TwoPhasePolicy:
     "vision"). ``select`` is one of ``SELECT_MODES`` ("random": the paper). ``prior_net``
     (optional, a "vision" network): candidates are ranked by P_config x P_prior instead of
     P_config alone (this project's ``bayesian_best``: the SCG's P(stable) times the vision
-    network's P(not falling); ``config_probs`` then holds the products).
+    network's P(not falling); ``config_probs`` then holds the products). ``candidate_rule``, one
+    of ``CANDIDATE_RULES``: how phase 2 picks ("most_probable", or "authors": at random among
+    the positive candidates, passing over windows that have none).
     """
 
     def __init__(
@@ -101,9 +119,17 @@ class TwoPhasePolicy:
         config_net: networks.GraspNet,
         select: str = "random",
         prior_net: networks.GraspNet | None = None,
+        candidate_rule: str = "most_probable",
     ) -> None:
         if select not in SELECT_MODES:
             raise UnknownNameError(f"unknown select mode {select!r}; valid: {', '.join(SELECT_MODES)}")
+        if candidate_rule not in CANDIDATE_RULES:
+            raise UnknownNameError(f"unknown candidate rule {candidate_rule!r}; valid: {', '.join(CANDIDATE_RULES)}")
+        if candidate_rule == "authors" and select == "best_of_top_windows":
+            raise InputError(
+                "the authors' candidate rule searches one window at a time: use select random or most_confident"
+            )
+        self.candidate_rule = candidate_rule
         if region_net.kind != "gre":
             raise InputError(f"region_net must be a 'gre' network, got kind {region_net.kind!r}")
         if config_net.kind not in ("scg", "vision"):
@@ -163,6 +189,8 @@ class TwoPhasePolicy:
             k = int(rng.choice(positive))
         else:
             k = int(positive[np.argmax(p_win[positive])])
+        if self.candidate_rule == "authors":
+            return self._authors_pick(rgb, depth, rng, k, positive, p_win, notes, t0, time.perf_counter())
         searched = [k]
         if self.select == "best_of_top_windows" and len(positive):
             searched = [int(w) for w in positive[np.argsort(-p_win[positive], kind="stable")][:TOP_WINDOWS]]
@@ -184,6 +212,46 @@ class TwoPhasePolicy:
         p_win.flags.writeable = False
         p_cfg.flags.writeable = False
         return GraspDecision(float(u), float(v), float(a), k, c, p_win, p_cfg, tuple(notes), (t1 - t0, t2 - t1))
+
+    def _window_probs(self, rgb: np.ndarray, depth: np.ndarray | None, w: int) -> tuple[np.ndarray, np.ndarray]:
+        """(candidates (54, 3), P (54,)) of window ``w``: the configuration network's, times the
+        prior network's when there is one."""
+        candidates = patches_mod.window_candidates(tuple(self.origins[w]))
+        p = candidate_probs(self.config_net, rgb, depth, candidates)
+        if self.prior_net is not None:
+            p = p * candidate_probs(self.prior_net, rgb, depth, candidates)
+        return candidates, p
+
+    def _authors_pick(self, rgb, depth, rng, k, positive, p_win, notes, t0, t1) -> GraspDecision:
+        """Phase 2 under the "authors" rule (``CANDIDATE_RULES``): window ``k`` first, then the
+        other positive windows in a random order (``rng``), until one has a positive candidate;
+        that window's candidate drawn at random among its positives."""
+        rest = [int(w) for w in positive if w != k]
+        order = [k] + [rest[i] for i in rng.permutation(len(rest))] if rest else [k]
+        first = None
+        for n, w in enumerate(order, start=1):
+            candidates, p_cfg = self._window_probs(rgb, depth, w)
+            if first is None:
+                first = (w, candidates, p_cfg)
+            pos = np.flatnonzero(p_cfg > POSITIVE_P)
+            if len(pos):
+                c = int(rng.choice(pos))
+                if n > 1:
+                    notes.append(f"{n - 1} positive window(s) had no positive configuration; grasped in window {w}")
+                break
+        else:
+            w, candidates, p_cfg = first
+            c = int(np.argmax(p_cfg))
+            notes.append(
+                f"no configuration classified positive in {len(order)} window(s) (max P={p_cfg[c]:.3f} in the first); "
+                "returned its most probable"
+            )
+            n = len(order)
+        t2 = time.perf_counter()
+        u, v, a = candidates[c]
+        p_win.flags.writeable = False
+        p_cfg.flags.writeable = False
+        return GraspDecision(float(u), float(v), float(a), w, c, p_win, p_cfg, tuple(notes), (t1 - t0, t2 - t1), n)
 
     def grasp(
         self,
@@ -212,13 +280,14 @@ def load_policy(
     select: str = "random",
     device: str = "cpu",
     prior_checkpoint: str | Path | None = None,
+    candidate_rule: str = "most_probable",
 ) -> TwoPhasePolicy:
     """A ``TwoPhasePolicy`` from ``bayesgrasp train`` checkpoints (``model.pt``).
 
     ``region_checkpoint`` must hold a GRE network; ``config_checkpoint`` an SCG network (the
     Bayesian Grasp policy, ``name`` "bayesian") or a vision network (the vision-only baseline,
-    "vision_based"). ``select``: "random" (the paper) or "most_confident". ``InputError`` for a
-    missing file or a network of the wrong kind.
+    "vision_based"). ``select``: "random" (the paper) or "most_confident"; ``candidate_rule``:
+    one of ``CANDIDATE_RULES``. ``InputError`` for a missing file or a network of the wrong kind.
     """
     from bayesgrasp.learning import training
 
@@ -229,4 +298,4 @@ def load_policy(
     prior = None
     if prior_checkpoint is not None:
         prior = training.load_checkpoint(prior_checkpoint, device, kinds=("vision",))
-    return TwoPhasePolicy(region, config, select, prior)
+    return TwoPhasePolicy(region, config, select, prior, candidate_rule)

@@ -231,10 +231,14 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
             "product_top": int(np.argmax(p_scg * p_vis)),
             "random": int(bank["random_pick"][k]),
         }
+        positive = {"scg": p_scg > 0.5, "vision": p_vis > 0.5}
         rows.append(
             {
                 "scene": k,
                 "target": names[int(bank["target"][k])],
+                # the authors' rule (policy.CANDIDATE_RULES): a positive candidate at random; its
+                # expected success in this window (None: no positive candidate, a window it passes over)
+                "random_positive": {n: float(ok[m].mean()) if m.any() else None for n, m in positive.items()},
                 "window": int(bank["window"][k]),
                 "n_valid": int(sum(w != "invalid" for w in what)),
                 "n_success": int(ok.sum()),
@@ -261,6 +265,14 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
     summary["candidate_outcomes"] = {o: sum(r["candidate_outcomes"][o] for r in rows) for o in OUTCOMES}
     held = summary["outcomes"]["vision_top"]
     summary["headroom"] = (held["slippery"] + held["falling"]) / len(rows) if rows else float("nan")
+    summary["random_positive"] = {}
+    for n in ("scg", "vision"):
+        vals = [r["random_positive"][n] for r in rows if r["random_positive"][n] is not None]
+        summary["random_positive"][n] = {
+            "rate": float(np.mean(vals)) if vals else float("nan"),
+            "windows_with_positive": len(vals),
+            "n": len(rows),
+        }
     summary["candidate_success_rate"] = float(np.mean([r["n_success"] / 54 for r in rows])) if rows else float("nan")
     summary["in_window_auc"] = in_window_auc(pooled, models)
     from bayesgrasp.core.provenance import float_path, package_versions
@@ -328,6 +340,11 @@ def format_lines(doc: dict) -> list[str]:
     for m in MEASURES:
         lo, hi = s[m]["wilson"]
         lines.append(f"  {m:<11s} {100 * s[m]['rate']:5.1f} %  [{100 * lo:.0f}-{100 * hi:.0f}]")
+    for n, rp in s.get("random_positive", {}).items():
+        lines.append(
+            f"  {n} random positive (the authors' rule) {100 * rp['rate']:5.1f} % expected, over the "
+            f"{rp['windows_with_positive']} of {rp['n']} windows with a positive candidate (it passes over the others)"
+        )
     v = s["scg_vs_vision"]
     lines.append(
         f"  SCG top vs vision top, paired: only SCG {v['only_scg']}, only vision {v['only_vision']}, "

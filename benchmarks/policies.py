@@ -65,13 +65,17 @@ def needed_checkpoints(models: str | Path | None, wanted: tuple[str, ...]) -> tu
     return need, checkpoint_files(models, sorted(required))
 
 
-def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select: str) -> dict:
+def learned_policies(
+    models: str | Path | None, wanted: tuple[str, ...], select: str, candidate_rule: str = "most_probable"
+) -> dict:
     """{"vision_based"/"bayesian"/"bayesian_best": callable(rgb, rng, allowed_windows, depth) -> grasp} for the
     learned policies in ``wanted``.
 
     ``select``: the GRE window choice among positives ("random", as the paper, or
-    "most_confident"). InputError when a learned policy is wanted and ``models`` is None or lacks
-    a checkpoint it needs.
+    "most_confident"); ``candidate_rule`` (``bayesgrasp.policy.CANDIDATE_RULES``): how the
+    paper's two policies pick among a window's candidates (``bayesian_best``, this project's
+    ranking, always takes its most probable). InputError when a learned policy is wanted and
+    ``models`` is None or lacks a checkpoint it needs.
     """
     need, files = needed_checkpoints(models, wanted)
     if not need:
@@ -82,7 +86,10 @@ def learned_policies(models: str | Path | None, wanted: tuple[str, ...], select:
     for p in ("bayesian", "vision_based", "bayesian_best"):  # the order the CLI always loaded them in
         if p in need:
             prior = files[SECOND_FACTOR_NETWORK[p]] if p in SECOND_FACTOR_NETWORK else None
-            out[p] = load_policy(files["gre"], files[RANKING_NETWORK[p]], select=select, prior_checkpoint=prior).grasp
+            rule = "most_probable" if p == "bayesian_best" else candidate_rule
+            out[p] = load_policy(
+                files["gre"], files[RANKING_NETWORK[p]], select=select, prior_checkpoint=prior, candidate_rule=rule
+            ).grasp
     return out
 
 
@@ -96,9 +103,9 @@ class LearnedSource:
     models: str | Path | None
     select: str = "random"
 
-    def policies(self, wanted: tuple[str, ...]) -> dict:
-        """``learned_policies(self.models, wanted, self.select)``."""
-        return learned_policies(self.models, wanted, self.select)
+    def policies(self, wanted: tuple[str, ...], candidate_rule: str = "most_probable") -> dict:
+        """``learned_policies(self.models, wanted, self.select, candidate_rule)``."""
+        return learned_policies(self.models, wanted, self.select, candidate_rule)
 
     def check(self, wanted: tuple[str, ...]) -> None:
         """The checkpoints ``policies(wanted)`` would load are there (``needed_checkpoints``)."""

@@ -71,6 +71,14 @@ def test_every_pick_and_candidate_is_accounted_for(ran):
     assert s["headroom"] == pytest.approx((vt["slippery"] + vt["falling"]) / 2)
     text = "\n".join(format_lines(doc))
     assert "tactile headroom" in text and "all candidates" in text
+    for n in ("scg", "vision"):  # the authors' rule: the mean success of a window's positive candidates
+        vals = [r["random_positive"][n] for r in rows if r["random_positive"][n] is not None]
+        rp = s["random_positive"][n]
+        assert rp["windows_with_positive"] == len(vals) and rp["n"] == 2
+        assert all(0.0 <= v <= 1.0 for v in vals)
+        if vals:
+            assert rp["rate"] == pytest.approx(np.mean(vals))
+        assert f"{n} random positive (the authors' rule)" in text
 
 
 def test_in_window_auc_pools_the_candidates_beside_the_test_split(ran, tmp_path):

@@ -21,9 +21,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 TOP = ("bayesgrasp", "sim", "datagen", "benchmarks", "tests", "docs", "assets", ".ci")
 CODE = ("bayesgrasp", "sim", "datagen", "benchmarks", "tests")
-EXTERNAL = frozenset({"tactile_prior.py", "rotate.py", "traindataset.py"})
+EXTERNAL = frozenset({"tactile_prior.py", "rotate.py", "traindataset.py", "bayesianact.py"})
 """Files of the authors' repository (Schortenger/Bayesian-Grasp) that docs/design-notes/worlds.md
-and the sampler cite as the source of a choice; not files of this checkout."""
+and the sampler cite as the source of a choice (``bayesianact.py``: their Table I loop, the
+policy's candidate rule); not files of this checkout."""
 _PATH = re.compile(r"(?<![\w./\-])((?:" + "|".join(re.escape(t) for t in TOP) + r")/[\w./\-*{}<>]*)")
 _BARE = re.compile(r"(?<![\w./\-])([a-z_][a-z0-9_]*\.py)\b")
 

@@ -200,3 +200,52 @@ def test_the_table1_command_offers_every_select_mode():
     table1_cli.configure(p)
     action = next(a for a in p._actions if "--select" in a.option_strings)
     assert tuple(action.choices) == policy.SELECT_MODES
+
+
+def test_the_authors_rule_draws_among_positive_candidates_and_passes_over_windows_without_any():
+    gre = _force(_net("gre"), 0.9)  # every window positive
+    torch.manual_seed(1)  # an untrained plain CNN answers by its input (the compact one nearly not)
+    scg = networks.build_network("scg", "cnn", 32, pretrained=False, patch_px=160)[0].eval()
+    head = [m for m in scg.modules() if isinstance(m, torch.nn.Linear)][-1]
+    with torch.no_grad():
+        head.weight.mul_(1000.0)  # spread its log-odds over several units
+    img = np.array(vpt.synthetic_bar_data(np.random.default_rng(4), n_scenes=1, grasps_per_scene=0).rgb[0])
+    origins = W.window_origins()
+
+    def log_odds(w):
+        cand = patches.window_candidates(tuple(origins[w]))
+        p = scg.predict_proba(patches.extract_patches(img, cand, scg.input_px, scg.patch_px))
+        return np.log(p / (1 - p))
+
+    lo = {w: log_odds(w) for w in range(20)}
+    # two windows: "empty" whose best candidate ranks below the other's, "full" with 3 or more above it
+    a, b = max(
+        ((a, b) for a in range(20) for b in range(20) if a != b and (lo[b] > lo[a].max()).sum() >= 3),
+        key=lambda ab: np.sort(lo[ab[1]])[-3] - lo[ab[0]].max(),
+    )
+    cut = (lo[a].max() + np.sort(lo[b])[-3]) / 2  # above every candidate of a, below 3 of b
+    with torch.no_grad():
+        head.bias[1] -= float(cut)
+    positives_b = set(np.flatnonzero(lo[b] > cut).tolist())
+    allowed = np.zeros(20, bool)
+    allowed[[a, b]] = True
+    pol = policy.TwoPhasePolicy(gre, scg, candidate_rule="authors")
+    decisions = [pol(img, np.random.default_rng(s), allowed) for s in range(16)]
+    assert all(d.window_index == b and d.config_index in positives_b for d in decisions)
+    assert len({d.config_index for d in decisions}) > 1  # drawn at random, not the most probable
+    passed = [d for d in decisions if d.windows_tried == 2]
+    assert passed and all("had no positive configuration" in " ".join(d.notes) for d in passed)
+    assert all(d.windows_tried == 1 and not d.notes for d in decisions if d not in passed)
+    # the most probable rule keeps the window drawn and its best candidate
+    plain = policy.TwoPhasePolicy(gre, scg)(img, np.random.default_rng(0), allowed)
+    assert plain.config_prob == plain.config_probs.max() and plain.windows_tried == 1
+    # no positive candidate anywhere: the first window's most probable, with a note
+    with torch.no_grad():
+        head.bias[1] -= 100.0
+    d = pol(img, np.random.default_rng(0), allowed)
+    assert d.windows_tried == 2 and d.config_prob == d.config_probs.max()
+    assert "no configuration classified positive in 2 window(s)" in d.notes[-1]
+    with pytest.raises(UnknownNameError, match="unknown candidate rule 'best'; valid: most_probable, authors"):
+        policy.TwoPhasePolicy(gre, scg, candidate_rule="best")
+    with pytest.raises(InputError, match="searches one window at a time"):
+        policy.TwoPhasePolicy(gre, scg, select="best_of_top_windows", candidate_rule="authors")

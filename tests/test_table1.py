@@ -79,6 +79,15 @@ def test_bad_config_is_refused():
         Table1Config(sets=("tools",))
     with pytest.raises(InputError, match="needs trained networks"):
         run_table1(Table1Config(attempts_per_object=1, policies=("bayesian",)), progress=False)
+    with pytest.raises(InputError, match="unknown candidate rule 'best'; valid: most_probable, authors"):
+        Table1Config(candidate_rule="best")
+
+
+def test_the_candidate_rules_are_the_policys_and_the_paper_policies_default_to_the_authors():
+    from bayesgrasp.benchmarks.table1.config import CANDIDATE_RULES
+    from bayesgrasp.policy import CANDIDATE_RULES as POLICY_RULES
+
+    assert CANDIDATE_RULES == POLICY_RULES and Table1Config().candidate_rule == "authors"
 
 
 @pytest.fixture(scope="module")
@@ -276,6 +285,8 @@ def test_cli_bad_input_exit_2(tmp_path, capsys):
     assert "need --models DIR" in capsys.readouterr().err
     assert main(["table1", "--out", str(tmp_path / "t"), "--models", str(tmp_path), "--policies", "bayesian"]) == 2
     assert "missing checkpoint(s)" in capsys.readouterr().err
+    assert main(["table1", "--out", str(tmp_path / "t"), "--select", "best_of_top_windows"]) == 2
+    assert "add --candidate-rule most_probable" in capsys.readouterr().err
     assert not (tmp_path / "t").exists()
 
 

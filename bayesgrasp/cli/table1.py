@@ -118,6 +118,11 @@ def run(args: argparse.Namespace) -> int:
     cfg = _options().build(args)
     processes = default_processes() if args.processes is None else args.processes
     check_count("--processes", processes, 1, 64, "at most one process per object set is used")
+    if args.select == "best_of_top_windows" and cfg.candidate_rule == "authors":
+        raise InputError(
+            "--select best_of_top_windows ranks 162 candidates at once; the authors' candidate rule searches one "
+            "window at a time: add --candidate-rule most_probable"
+        )
     out = check_dir(args.out)
     learned = LearnedSource(args.models, args.select)  # loaded where each set runs
     learned.check(cfg.policies)  # the checkpoints, before anything else

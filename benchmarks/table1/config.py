@@ -22,6 +22,9 @@ ALL_POLICIES = PAPER_POLICIES + BETTER_POLICIES + REFERENCE_POLICIES
 PAIRED = (("bayesian", "vision_based"), ("bayesian_best", "vision_based"))
 """(policy, against) of the paired tests, each on the scenes where both made a valid attempt."""
 SETS = ("known", "novel")
+CANDIDATE_RULES = ("most_probable", "authors")
+"""``bayesgrasp.policy.CANDIDATE_RULES`` (repeated here so that the config loads without torch;
+``tests/test_table1.py`` checks they agree)."""
 SUCCESS_SCORE = STABLE_MIN_SCORE  # Sec. V.D: success is an eq. 1 score > 0.85
 MAX_ATTEMPTS = 1000
 """Most attempts per object and policy (the paper makes 50)."""
@@ -65,6 +68,13 @@ class Table1Config:
         "training world",
         metavar="NAME",
     )
+    candidate_rule: str = option(
+        "authors",
+        "how the paper's two policies (vision_based, bayesian) pick among a window's 54 candidates: authors "
+        "(their Table I code: at random among those classified positive, a window without any passed over for "
+        "another positive window) or most_probable; bayesian_best always takes its most probable",
+        metavar="RULE",
+    )
     sleep: bool = option(
         True,
         "let the objects at rest sleep until touched (MuJoCo's sleeping islands, sim.scene.PhysicsConfig.sleep): "
@@ -97,6 +107,10 @@ class Table1Config:
         check_count("seed", self.seed, 0, 2**63 - 1)
         if self.grip_force_n is not None:
             check_range("grip_force_n", self.grip_force_n, 20.0, 235.0, "N")
+        if self.candidate_rule not in CANDIDATE_RULES:
+            raise UnknownNameError(
+                f"unknown candidate rule {self.candidate_rule!r}; valid: {', '.join(CANDIDATE_RULES)}"
+            )
         from bayesgrasp.sim.worlds import check_world_name
 
         check_world_name(self.world)

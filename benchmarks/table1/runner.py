@@ -73,7 +73,7 @@ def _run_sets(
     import sys
 
     if learned is not None and not isinstance(learned, dict):  # a LearnedSource
-        learned = learned.policies(config.policies)
+        learned = learned.policies(config.policies, config.candidate_rule)
     policies = make_policies(config, learned)
     threads = contextlib.nullcontext()
     if nthread and "torch" in sys.modules:  # loaded with the networks (a reference-only run never loads it)
