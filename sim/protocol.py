@@ -66,9 +66,9 @@ a grasp: its wrist 3 (11 deg) sets the angle between the wrist-2 axis and the fi
 ``swing_start_deg`` reproduces by turning the tool during the lift (as their lift to a pose of
 fixed orientation does); the rest of that move (to another place of their cell) is not simulated
 and the swings start where the last stroke ends. Not copied either: their last swing back to
--136 deg after the last read (it changes no label) and their fixed grasp height (z = 0.1416 m in their base frame, which the
-paper's text does not relate to the objects; ours keeps the contact at half the object's
-height). Peak speeds: strokes 0.91 m/s (a triangle: 276 mm at 3 m/s^2 never reaches 1.8 m/s),
+-136 deg after the last read (it changes no label) and their fixed grasp height (z = 0.1416 m
+in their base frame, which the paper's text does not relate to the objects; ours keeps the
+contact at half the object's height). Peak speeds: strokes 0.91 m/s (a triangle: 276 mm at 3 m/s^2 never reaches 1.8 m/s),
 joints under 160 deg/s; swings 2.74 rad/s (157 deg/s).
 
 The paper does not give amplitudes or speeds; the defaults below are fast but inside the
@@ -297,6 +297,13 @@ class ProtocolConfig:
             raise InputError(f"swing joint {self.swing_joint!r} is not one of {JOINT_NAMES}")
         if len(self.swing_deg) != 2 or self.swing_deg[0] == self.swing_deg[1]:
             raise InputError(f"ProtocolConfig.swing_deg must be two different angles [deg], got {self.swing_deg}")
+        q = self.swing_start_deg
+        if q is not None and not (
+            len(q) == 6 and all(isinstance(x, (int, float)) and math.isfinite(x) and abs(x) <= 360.0 for x in q)
+        ):
+            raise InputError(
+                f"ProtocolConfig.swing_start_deg must be None or six joint angles in [-360, 360] deg, got {q!r}"
+            )
         for a in self.shake_amplitude_rad:
             _, qd = joint_shake(np.zeros(6), 0, a, self.shake_frequency_hz, self.shake_cycles, 1e-3)
             peak = float(np.max(np.abs(qd)))

@@ -148,6 +148,8 @@ def test_measured_settles_end_early_when_at_rest_and_at_the_cap_otherwise(box):
         ({"settle_min_s": 0.3, "settle_max_s": 0.2}, "settle_max_s"),
         ({"approach_scaling": 2.0}, "approach_scaling"),
         ({"preopen_margin_m": -0.001}, "preopen_margin_m"),
+        ({"swing_start_deg": (45.0, -110.0, 110.0)}, r"swing_start_deg must be None or six joint angles"),
+        ({"swing_start_deg": (45.0, -110.0, 110.0, -90.0, -90.0, float("nan"))}, "got"),
     ],
 )
 def test_config_rejects_bad_values(kwargs, message):
