@@ -195,11 +195,7 @@ class TwoPhasePolicy:
         if self.select == "best_of_top_windows" and len(positive):
             searched = [int(w) for w in positive[np.argsort(-p_win[positive], kind="stable")][:TOP_WINDOWS]]
         t1 = time.perf_counter()
-        per_window = [patches_mod.window_candidates(tuple(self.origins[w])) for w in searched]
-        all_candidates = np.concatenate(per_window)
-        p_all = candidate_probs(self.config_net, rgb, depth, all_candidates)
-        if self.prior_net is not None:  # P(stable) x P(not falling): both networks must agree
-            p_all = p_all * candidate_probs(self.prior_net, rgb, depth, all_candidates)
+        per_window, p_all = self._window_probs(rgb, depth, searched)
         best = int(np.argmax(p_all))
         n_per = len(per_window[0])
         k = searched[best // n_per]
@@ -213,14 +209,18 @@ class TwoPhasePolicy:
         p_cfg.flags.writeable = False
         return GraspDecision(float(u), float(v), float(a), k, c, p_win, p_cfg, tuple(notes), (t1 - t0, t2 - t1))
 
-    def _window_probs(self, rgb: np.ndarray, depth: np.ndarray | None, w: int) -> tuple[np.ndarray, np.ndarray]:
-        """(candidates (54, 3), P (54,)) of window ``w``: the configuration network's, times the
-        prior network's when there is one."""
-        candidates = patches_mod.window_candidates(tuple(self.origins[w]))
+    def _window_probs(
+        self, rgb: np.ndarray, depth: np.ndarray | None, windows: list[int]
+    ) -> tuple[list[np.ndarray], np.ndarray]:
+        """(candidates (54, 3) per window, P (54 x len(windows),)) of ``windows``, in one pass of
+        each network: the configuration network's P, times the prior network's when there is one
+        (P(stable) x P(not falling): both networks must agree)."""
+        per_window = [patches_mod.window_candidates(tuple(self.origins[w])) for w in windows]
+        candidates = np.concatenate(per_window)
         p = candidate_probs(self.config_net, rgb, depth, candidates)
         if self.prior_net is not None:
             p = p * candidate_probs(self.prior_net, rgb, depth, candidates)
-        return candidates, p
+        return per_window, p
 
     def _authors_pick(self, rgb, depth, rng, k, positive, p_win, notes, t0, t1) -> GraspDecision:
         """Phase 2 under the "authors" rule (``CANDIDATE_RULES``): window ``k`` first, then the
@@ -230,7 +230,7 @@ class TwoPhasePolicy:
         order = [k] + [rest[i] for i in rng.permutation(len(rest))] if rest else [k]
         first = None
         for n, w in enumerate(order, start=1):
-            candidates, p_cfg = self._window_probs(rgb, depth, w)
+            (candidates,), p_cfg = self._window_probs(rgb, depth, [w])
             if first is None:
                 first = (w, candidates, p_cfg)
             pos = np.flatnonzero(p_cfg > POSITIVE_P)

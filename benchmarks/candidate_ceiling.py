@@ -204,7 +204,7 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
     measures of the module docstring; no simulation. A bank simulated with other networks keeps
     its windows: only the ranking inside them changes (the window choice is the bank's)."""
     from bayesgrasp.core.stats import mcnemar_exact, wilson_interval
-    from bayesgrasp.policy import candidate_probs
+    from bayesgrasp.policy import POSITIVE_P, candidate_probs
 
     if "depth" not in bank and (scg.channels == 4 or vision.channels == 4):
         raise InputError(
@@ -231,7 +231,7 @@ def score_bank(bank: dict, scg, vision, models: Path | str) -> dict:
             "product_top": int(np.argmax(p_scg * p_vis)),
             "random": int(bank["random_pick"][k]),
         }
-        positive = {"scg": p_scg > 0.5, "vision": p_vis > 0.5}
+        positive = {"scg": p_scg > POSITIVE_P, "vision": p_vis > POSITIVE_P}
         rows.append(
             {
                 "scene": k,

@@ -171,7 +171,8 @@ class ArmKinematics:
 
     arm_qpos_adr (6,): addresses of the arm joints in qpos; the other joints stay at the
     model's reference configuration (they do not move the TCP). The base pose (world to DH
-    frame 0) and the tool transform (DH frame 6 to the TCP site) are read from the model.
+    frame 0) and the tool transform (DH frame 6 to the TCP site) are read from the model;
+    ``joint_ids`` (6,) are the arm joints' ids in it.
     """
 
     def __init__(self, model: mujoco.MjModel, arm_qpos_adr: np.ndarray, arm_dof_adr: np.ndarray, tcp_site: int):
@@ -183,8 +184,8 @@ class ArmKinematics:
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
         # base: the body of the first arm joint, at q = 0 (its frame is DH frame 0 turned by q1)
-        jnt = int(np.nonzero(model.jnt_qposadr == self.qadr[0])[0][0])
-        base_body = int(model.jnt_bodyid[jnt])
+        self.joint_ids = np.array([int(np.nonzero(model.jnt_qposadr == a)[0][0]) for a in self.qadr])
+        base_body = int(model.jnt_bodyid[self.joint_ids[0]])
         p, r = self.fk(np.zeros(6))
         self.base = np.eye(4)
         self.base[:3, :3] = self.data.xmat[base_body].reshape(3, 3)
@@ -205,8 +206,7 @@ class ArmKinematics:
         """(3,) unit axis in the world of arm joint ``joint`` (0-based: 4 is wrist 2) at arm
         joints ``q`` (6,) [rad] (MuJoCo)."""
         self.fk(q)
-        jnt = int(np.nonzero(self.model.jnt_qposadr == self.qadr[joint])[0][0])
-        return self.data.xaxis[jnt].copy()
+        return self.data.xaxis[self.joint_ids[joint]].copy()
 
     def ik_all(self, pos: np.ndarray, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """All 8 solutions for TCP poses: pos (n, 3) [m], rot (n, 3, 3) or (3, 3).

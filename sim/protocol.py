@@ -485,13 +485,16 @@ def plan_trial(
     if cfg.actions == "text":  # the end-effector moves up and back (the authors' are planned below)
         waypoints += [lifted + np.array([0, 0, cfg.ee_move_m]), lifted]
         timings += [cfg.ee_move_s, cfg.ee_move_s]
-    lines = cartesian_lines(kin, q_above, waypoints, rot, timings, dt_s)
+    turns = None
     if cfg.actions == "authors" and cfg.swing_start_deg is not None:
-        turn = swing_turn_rad(kin, lines[1][0][-1], rot, cfg)
-        if turn:
-            lines = cartesian_lines(kin, q_above, waypoints, rot, timings, dt_s, [0.0, turn])
-            c, s = np.cos(turn), np.sin(turn)
-            rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ rot
+        # the lift's end, solved alone as the line solves its last sample (phase 1: grasp + (lifted - grasp))
+        q_end = kin.ik_batch((grasp + 1.0 * (lifted - grasp))[None], rot, q_above)[0]
+        turn = swing_turn_rad(kin, q_end, rot, cfg)
+        turns = [0.0, turn]
+    lines = cartesian_lines(kin, q_above, waypoints, rot, timings, dt_s, turns)
+    if turns is not None and turns[1]:
+        c, s = np.cos(turns[1]), np.sin(turns[1])
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ rot
     q, qd = lines[0]
     q_grasp = q[-1]
     add("descend", q, qd, q_grasp, settle)
